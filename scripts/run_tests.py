@@ -1,0 +1,186 @@
+#!/usr/bin/env python3
+"""Run every test of the workspace and print one closing line `N passed, N failed`.
+
+Three kinds, all headless:
+  1. C++ gtests registered with catkin_add_gtest (`catkin_make run_tests`),
+  2. Python unit tests with pytest (every `test/unit` folder of a package),
+  3. rostests: every `*.test` under a package's `test/` folder, one rostest (and so one
+     roscore on its own port) per file.
+Counts come from the JUnit XML each runner writes. A runner that fails without writing a
+result (crash, build error, a test that did not run) counts as a failure, never as a pass.
+Exit status is non-zero on any failure or when no test ran.
+"""
+import argparse
+import glob
+import os
+import subprocess
+import sys
+import time
+import xml.etree.ElementTree as ET
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
+RESULTS = os.path.join(ROOT, "build", "test_results_all")
+
+
+def count_junit(path):
+    """(passed, failed, skipped, failed_names) of one JUnit XML file."""
+    try:
+        tree = ET.parse(path)
+    except (ET.ParseError, OSError) as exc:
+        return 0, 1, 0, ["unreadable result %s: %s" % (path, exc)]
+    passed = failed = skipped = 0
+    names = []
+    for case in tree.getroot().iter("testcase"):
+        name = "%s.%s" % (case.get("classname", ""), case.get("name", ""))
+        if case.find("failure") is not None or case.find("error") is not None:
+            failed += 1
+            names.append(name)
+        elif case.find("skipped") is not None:
+            skipped += 1
+        else:
+            passed += 1
+    return passed, failed, skipped, names
+
+
+class Tally:
+    def __init__(self):
+        self.passed = self.failed = self.skipped = 0
+        self.failed_names = []
+
+    def add_file(self, path):
+        p, f, s, names = count_junit(path)
+        self.passed += p
+        self.failed += f
+        self.skipped += s
+        self.failed_names += names
+        return p, f, s
+
+    def add_failure(self, name):
+        self.failed += 1
+        self.failed_names.append(name)
+
+
+def run(cmd, log_path, env=None, timeout=None):
+    with open(log_path, "w") as log:
+        try:
+            return subprocess.run(cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT,
+                                  env=env, timeout=timeout).returncode
+        except subprocess.TimeoutExpired:
+            log.write("\n[run_tests] TIMEOUT after %s s\n" % timeout)
+            return 124
+
+
+def run_gtests(tally, args):
+    out = os.path.join(ROOT, "build", "test_results")
+    subprocess.run(["rm", "-rf", out])
+    log = os.path.join(RESULTS, "gtest.log")
+    rc = run(["catkin_make", "-j%d" % args.jobs, "run_tests"], log)
+    files = sorted(glob.glob(os.path.join(out, "*", "gtest-*.xml")))
+    before = tally.failed
+    for f in files:
+        tally.add_file(f)
+    print("[gtest]   %d result files (log: %s)" % (len(files), os.path.relpath(log, ROOT)))
+    if rc != 0 and tally.failed == before:
+        tally.add_failure("catkin_make run_tests exited %d" % rc)
+
+
+def unit_test_dirs():
+    dirs = sorted(glob.glob(os.path.join(ROOT, "src", "*", "test", "unit")))
+    return [d for d in dirs if glob.glob(os.path.join(d, "test_*.py"))]
+
+
+def run_pytest(tally, args):
+    dirs = unit_test_dirs()
+    if not dirs:
+        print("[pytest]  no Python unit tests found")
+        return
+    xml = os.path.join(RESULTS, "pytest.xml")
+    log = os.path.join(RESULTS, "pytest.log")
+    cmd = [sys.executable if args.python is None else args.python, "-m", "pytest", "-q",
+           "-p", "no:cacheprovider", "--junitxml", xml] + dirs
+    rc = run(cmd, log)
+    before = tally.failed
+    if os.path.exists(xml):
+        p, f, s = tally.add_file(xml)
+        print("[pytest]  %d passed, %d failed, %d skipped (log: %s)"
+              % (p, f, s, os.path.relpath(log, ROOT)))
+    # pytest: 0 all passed, 1 some failed, 5 none collected; anything else is a runner error
+    if rc not in (0, 1) or (rc == 1 and tally.failed == before):
+        tally.add_failure("pytest exited %d (see %s)" % (rc, log))
+
+
+def rostest_files():
+    files = glob.glob(os.path.join(ROOT, "src", "*", "test", "**", "*.test"), recursive=True)
+    return sorted(os.path.realpath(f) for f in files)
+
+
+def run_rostests(tally, args):
+    files = sorted(set(rostest_files()))
+    base = os.path.join(RESULTS, "rostest")
+    for i, path in enumerate(files, 1):
+        name = os.path.splitext(os.path.basename(path))[0]
+        pkg = os.path.basename(os.path.dirname(os.path.dirname(path)))
+        rel = os.path.relpath(path, ROOT)
+        result_dir = os.path.join(base, name)
+        subprocess.run(["rm", "-rf", result_dir])
+        log = os.path.join(base, name + ".log")
+        os.makedirs(result_dir, exist_ok=True)
+        start = time.time()
+        rc = run(["rostest", "--results-base-dir", result_dir, path], log,
+                 timeout=args.rostest_timeout)
+        xmls = glob.glob(os.path.join(result_dir, "**", "*.xml"), recursive=True)
+        before_p, before_f = tally.passed, tally.failed
+        for x in xmls:
+            tally.add_file(x)
+        if rc != 0 and tally.failed == before_f:
+            tally.add_failure("rostest %s exited %d (see %s)" % (rel, rc, log))
+        if not xmls and rc == 0:
+            tally.add_failure("rostest %s wrote no result" % rel)
+        print("[rostest] (%d/%d) %-40s %d passed, %d failed  %.0f s"
+              % (i, len(files), rel, tally.passed - before_p, tally.failed - before_f,
+                 time.time() - start))
+    if not files:
+        print("[rostest] no rostest files found")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--only", choices=["gtest", "pytest", "rostest"], action="append",
+                        help="run only this kind (repeatable); default: all three")
+    parser.add_argument("--jobs", type=int, default=os.cpu_count() or 2,
+                        help="parallel build jobs for the gtests (default: cores)")
+    parser.add_argument("--python", default=None,
+                        help="interpreter for pytest (default: the one running this script)")
+    parser.add_argument("--rostest-timeout", type=float, default=900.0,
+                        help="seconds before one rostest file is killed and failed (default 900)")
+    args = parser.parse_args()
+    if args.python is None:
+        venv = os.path.join(ROOT, ".venv", "bin", "python")
+        args.python = venv if os.path.exists(venv) else sys.executable
+    os.makedirs(RESULTS, exist_ok=True)
+    os.makedirs(os.path.join(ROOT, "build", "ros_logs"), exist_ok=True)
+    os.environ.setdefault("ROS_LOG_DIR", os.path.join(ROOT, "build", "ros_logs"))
+    os.environ.setdefault("MPLBACKEND", "Agg")
+    kinds = args.only or ["gtest", "pytest", "rostest"]
+    tally = Tally()
+    start = time.time()
+    if "gtest" in kinds:
+        run_gtests(tally, args)
+    if "pytest" in kinds:
+        run_pytest(tally, args)
+    if "rostest" in kinds:
+        run_rostests(tally, args)
+    for name in tally.failed_names:
+        print("FAILED: %s" % name)
+    total = tally.passed + tally.failed
+    if total == 0:
+        tally.add_failure("no test ran")
+        print("FAILED: no test ran")
+    print("[run_tests] %.0f s; %d skipped" % (time.time() - start, tally.skipped))
+    print("%d passed, %d failed" % (tally.passed, tally.failed))
+    return 1 if tally.failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""OrchardScout bringup: the mission executive's ROS-free parts and the report."""
