@@ -1,0 +1,135 @@
+"""D435i stereo depth error model, depth image encoding and the organized point cloud.
+
+The D435i measures depth by stereo matching, so its error grows with the square of the depth
+(sigma_z = z^2 * subpixel / (f * baseline)); it loses pixels at random, in blobs where matching
+fails (texture-less or specular patches) and at depth discontinuities (occlusion shadows and
+edge fattening). Invalid pixels are 0, as in realsense-ros depth images.
+"""
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from .config_check import check_int, check_range, dataclass_from_dict
+
+# Stand-in depth (m) for "no return" when looking for discontinuities: a tree against the sky
+# is an edge too.
+_FAR = 1.0e4
+
+
+@dataclass
+class DepthNoiseConfig:
+    rms_coeff: float = 0.005         # sigma = rms_coeff * z^2 (m): 0.5 cm at 1 m, 2 cm (1 %) at 2 m
+    dropout_prob: float = 0.005      # probability of a random invalid pixel
+    hole_count: float = 2.0          # mean number of blob holes per frame (Poisson)
+    hole_radius_px: float = 8.0      # mean radius of a blob hole (px of the stream)
+    edge_threshold: float = 0.08     # depth step (m) to a 4-neighbour that marks a discontinuity
+    edge_dropout_prob: float = 0.6   # probability that a pixel on a discontinuity is invalid
+    seed: int = -1                   # noise seed; -1 = the simulator's noise seed (world seed)
+
+    def __post_init__(self):
+        self.validate()
+
+    def validate(self, prefix="camera/noise/"):
+        check_range(prefix + "rms_coeff", self.rms_coeff, 0.0, 0.1)
+        check_range(prefix + "dropout_prob", self.dropout_prob, 0.0, 1.0)
+        check_range(prefix + "hole_count", self.hole_count, 0.0, 100.0)
+        check_range(prefix + "hole_radius_px", self.hole_radius_px, 0.5, 200.0)
+        check_range(prefix + "edge_threshold", self.edge_threshold, 0.0, 10.0, low_open=True)
+        check_range(prefix + "edge_dropout_prob", self.edge_dropout_prob, 0.0, 1.0)
+        self.seed = check_int(prefix + "seed", self.seed, -1)
+
+    @classmethod
+    def from_dict(cls, values, prefix="camera/noise/"):
+        obj = dataclass_from_dict(cls, dict(values or {}), prefix=prefix)
+        obj.validate(prefix)
+        return obj
+
+    def make_rng(self, fallback_seed=0):
+        """The noise generator: seeded with ``seed``, or ``fallback_seed`` when seed is -1."""
+        return np.random.default_rng(fallback_seed if self.seed < 0 else self.seed)
+
+    @classmethod
+    def noiseless(cls):
+        """No noise and no dropouts: depth equals truth within [depth_min, depth_max]."""
+        return cls(rms_coeff=0.0, dropout_prob=0.0, hole_count=0.0, edge_dropout_prob=0.0)
+
+
+def discontinuities(z, threshold):
+    """(H, W) bool: pixels with a 4-neighbour whose depth differs by more than threshold (m).
+
+    Non-finite or non-positive depths count as far away, so silhouettes against the sky are edges.
+    """
+    zc = np.where(np.isfinite(z) & (z > 0), z, _FAR).astype(np.float32)
+    edge = np.zeros(zc.shape, dtype=bool)
+    step = np.abs(zc[:, 1:] - zc[:, :-1]) > threshold
+    edge[:, 1:] |= step
+    edge[:, :-1] |= step
+    step = np.abs(zc[1:, :] - zc[:-1, :]) > threshold
+    edge[1:, :] |= step
+    edge[:-1, :] |= step
+    return edge
+
+
+def apply_depth_noise(z_true, cfg, rng, depth_min, depth_max):
+    """Noisy D435i depth (H, W) float32 in m, 0 where invalid, from the true optical-axis depth.
+
+    z_true: (H, W) depth along the optical axis, inf (or <= 0) where the ray hit nothing.
+    Invalid: no hit, outside [depth_min, depth_max] after noise, random dropouts, blob holes,
+    dropouts on discontinuities.
+    """
+    z_true = np.asarray(z_true, dtype=np.float32)
+    h, w = z_true.shape
+    valid = np.isfinite(z_true) & (z_true > 0)
+    z = np.where(valid, z_true, np.float32(0.0))
+
+    if cfg.edge_dropout_prob > 0:
+        edge_idx = np.flatnonzero(discontinuities(z_true, cfg.edge_threshold) & valid)
+        drop = edge_idx[rng.random(len(edge_idx), dtype=np.float32) < cfg.edge_dropout_prob]
+        valid.flat[drop] = False
+
+    if cfg.rms_coeff > 0:
+        z = z + rng.standard_normal((h, w), dtype=np.float32) * (np.float32(cfg.rms_coeff) * z * z)
+
+    if cfg.dropout_prob > 0:
+        # Why binomial + indices: drawing a uniform per pixel costs more than the whole noise.
+        k = rng.binomial(h * w, cfg.dropout_prob)
+        valid.flat[rng.integers(0, h * w, k)] = False
+
+    n_holes = rng.poisson(cfg.hole_count) if cfg.hole_count > 0 else 0
+    if n_holes:
+        mask = np.zeros((h, w), dtype=np.uint8)
+        for _ in range(n_holes):
+            centre = (int(rng.integers(0, w)), int(rng.integers(0, h)))
+            axes = tuple(max(1, int(round(cfg.hole_radius_px * a))) for a in rng.uniform(0.5, 1.5, 2))
+            cv2.ellipse(mask, centre, axes, float(rng.uniform(0.0, 180.0)), 0.0, 360.0, 1, -1)
+        valid &= mask == 0
+
+    valid &= (z >= depth_min) & (z <= depth_max)
+    return np.where(valid, z, np.float32(0.0)).astype(np.float32, copy=False)
+
+
+def to_depth_image_mm(z):
+    """uint16 depth image in mm (realsense-ros 16UC1), 0 where invalid (0, NaN, inf)."""
+    z = np.asarray(z, dtype=np.float32)
+    ok = np.isfinite(z) & (z > 0)
+    mm = np.rint(np.where(ok, z, 0.0) * 1000.0)
+    return np.clip(mm, 0, 65535).astype(np.uint16)
+
+
+def depth_to_cloud(z, intr):
+    """Organized cloud (H, W, 3) float32 in the optical frame, NaN where invalid.
+
+    z: (H, W) depth along the optical axis, float metres (0 / NaN / inf invalid) or uint16 mm.
+    """
+    from .camera_model import pixel_rays  # late import: camera_model imports this module
+
+    z = np.asarray(z)
+    if z.dtype == np.uint16:
+        z = z.astype(np.float32) * np.float32(0.001)
+    z = z.astype(np.float32, copy=False)
+    if z.shape != (intr.height, intr.width):
+        raise ValueError("depth image %s does not match intrinsics %dx%d" % (z.shape, intr.width, intr.height))
+    ok = np.isfinite(z) & (z > 0)
+    zz = np.where(ok, z, np.float32(np.nan))
+    return pixel_rays(intr).reshape(intr.height, intr.width, 3) * zz[..., None]

@@ -1,0 +1,176 @@
+"""numpy <-> ROS message conversions for the simulator's node (the only ROS-aware module here).
+
+Everything is a pure function of its arguments (no rospy, no master), so it is unit-tested
+without a roscore. Image encodings, point layout and frames follow realsense-ros.
+"""
+import math
+
+import numpy as np
+from geometry_msgs.msg import Point, Pose, Quaternion, TransformStamped, Vector3
+from nav_msgs.msg import Odometry
+from orchard_msgs.msg import FrameTruth, Tree, TreeArray, TreeBox
+from sensor_msgs.msg import CameraInfo, Image, PointCloud2, PointField
+from std_msgs.msg import ColorRGBA, Header
+from visualization_msgs.msg import Marker, MarkerArray
+
+
+def quaternion_from_matrix(R):
+    """Unit quaternion (x, y, z, w) of a 3x3 rotation matrix (Shepperd's method)."""
+    R = np.asarray(R, dtype=float)
+    trace = R[0, 0] + R[1, 1] + R[2, 2]
+    if trace > 0:
+        s = 2.0 * math.sqrt(trace + 1.0)
+        w, x, y, z = 0.25 * s, (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s
+    elif R[0, 0] > R[1, 1] and R[0, 0] > R[2, 2]:
+        s = 2.0 * math.sqrt(1.0 + R[0, 0] - R[1, 1] - R[2, 2])
+        w, x, y, z = (R[2, 1] - R[1, 2]) / s, 0.25 * s, (R[0, 1] + R[1, 0]) / s, (R[0, 2] + R[2, 0]) / s
+    elif R[1, 1] > R[2, 2]:
+        s = 2.0 * math.sqrt(1.0 + R[1, 1] - R[0, 0] - R[2, 2])
+        w, x, y, z = (R[0, 2] - R[2, 0]) / s, (R[0, 1] + R[1, 0]) / s, 0.25 * s, (R[1, 2] + R[2, 1]) / s
+    else:
+        s = 2.0 * math.sqrt(1.0 + R[2, 2] - R[0, 0] - R[1, 1])
+        w, x, y, z = (R[1, 0] - R[0, 1]) / s, (R[0, 2] + R[2, 0]) / s, (R[1, 2] + R[2, 1]) / s, 0.25 * s
+    q = np.array([x, y, z, w])
+    return q / np.linalg.norm(q)
+
+
+def yaw_from_quaternion(q):
+    """Yaw (rad) of a geometry_msgs Quaternion."""
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+def quaternion_msg_from_yaw(yaw):
+    return Quaternion(0.0, 0.0, math.sin(yaw / 2.0), math.cos(yaw / 2.0))
+
+
+def transform_msg(T, parent, child, stamp):
+    """TransformStamped from a 4x4 matrix T_parent_child."""
+    msg = TransformStamped()
+    msg.header.stamp = stamp
+    msg.header.frame_id = parent
+    msg.child_frame_id = child
+    msg.transform.translation = Vector3(*T[:3, 3])
+    msg.transform.rotation = Quaternion(*quaternion_from_matrix(T[:3, :3]))
+    return msg
+
+
+def image_msg(array, encoding, frame_id, stamp):
+    """sensor_msgs/Image from an (H, W) or (H, W, C) array (rgb8, 16UC1, 32FC1)."""
+    array = np.ascontiguousarray(array)
+    msg = Image()
+    msg.header = Header(stamp=stamp, frame_id=frame_id)
+    msg.height, msg.width = array.shape[:2]
+    msg.encoding = encoding
+    msg.is_bigendian = 0
+    msg.step = array.strides[0]
+    msg.data = array.tobytes()
+    return msg
+
+
+def image_to_array(msg):
+    """(H, W[, C]) numpy view of an rgb8 / bgr8 / mono8 / 16UC1 / 32FC1 image message."""
+    dtypes = {"rgb8": (np.uint8, 3), "bgr8": (np.uint8, 3), "mono8": (np.uint8, 1),
+              "16UC1": (np.uint16, 1), "mono16": (np.uint16, 1), "32FC1": (np.float32, 1)}
+    if msg.encoding not in dtypes:
+        raise ValueError("unsupported image encoding '%s'" % msg.encoding)
+    dtype, channels = dtypes[msg.encoding]
+    itemsize = np.dtype(dtype).itemsize
+    if msg.step < msg.width * channels * itemsize or len(msg.data) < msg.step * msg.height:
+        raise ValueError("image data size %d does not match %dx%d step %d"
+                         % (len(msg.data), msg.width, msg.height, msg.step))
+    rows = np.frombuffer(msg.data, dtype=np.uint8, count=msg.step * msg.height).reshape(msg.height, msg.step)
+    flat = rows[:, :msg.width * channels * itemsize].copy().view(dtype)
+    return flat.reshape(msg.height, msg.width, channels) if channels > 1 else flat.reshape(msg.height, msg.width)
+
+
+def camera_info_msg(intr, frame_id, stamp):
+    """sensor_msgs/CameraInfo (plumb_bob, no distortion) of an Intrinsics."""
+    msg = CameraInfo()
+    msg.header = Header(stamp=stamp, frame_id=frame_id)
+    msg.width, msg.height = intr.width, intr.height
+    msg.distortion_model = "plumb_bob"
+    msg.D = [0.0] * 5
+    msg.K = [intr.fx, 0.0, intr.cx, 0.0, intr.fy, intr.cy, 0.0, 0.0, 1.0]
+    msg.R = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
+    msg.P = [intr.fx, 0.0, intr.cx, 0.0, 0.0, intr.fy, intr.cy, 0.0, 0.0, 0.0, 1.0, 0.0]
+    return msg
+
+
+_CLOUD_FIELDS = [PointField("x", 0, PointField.FLOAT32, 1), PointField("y", 4, PointField.FLOAT32, 1),
+                 PointField("z", 8, PointField.FLOAT32, 1), PointField("rgb", 12, PointField.FLOAT32, 1)]
+_CLOUD_DTYPE = np.dtype([("x", "<f4"), ("y", "<f4"), ("z", "<f4"), ("rgb", "<u4")])
+
+
+def cloud_msg(xyz, rgb, frame_id, stamp):
+    """Organized PointCloud2 (x, y, z, rgb packed as float32 like PCL) from (H, W, 3) arrays.
+
+    Invalid points are NaN in xyz, as realsense-ros publishes with ordered clouds.
+    """
+    h, w = xyz.shape[:2]
+    points = np.empty((h, w), dtype=_CLOUD_DTYPE)
+    points["x"], points["y"], points["z"] = xyz[..., 0], xyz[..., 1], xyz[..., 2]
+    rgb = rgb.astype(np.uint32)
+    points["rgb"] = (rgb[..., 0] << 16) | (rgb[..., 1] << 8) | rgb[..., 2]
+    msg = PointCloud2()
+    msg.header = Header(stamp=stamp, frame_id=frame_id)
+    msg.height, msg.width = h, w
+    msg.fields = _CLOUD_FIELDS
+    msg.is_bigendian = False
+    msg.point_step = _CLOUD_DTYPE.itemsize
+    msg.row_step = msg.point_step * w
+    msg.is_dense = bool(np.isfinite(xyz).all())
+    msg.data = points.tobytes()
+    return msg
+
+
+def odometry_msg(position, velocity, yaw, yaw_rate, stamp, frame_id="odom", child_frame_id="base_link"):
+    """nav_msgs/Odometry; twist in the child frame as REP-105 asks."""
+    msg = Odometry()
+    msg.header = Header(stamp=stamp, frame_id=frame_id)
+    msg.child_frame_id = child_frame_id
+    msg.pose.pose = Pose(Point(*position), quaternion_msg_from_yaw(yaw))
+    c, s = math.cos(yaw), math.sin(yaw)
+    vx, vy, vz = velocity
+    msg.twist.twist.linear = Vector3(c * vx + s * vy, -s * vx + c * vy, vz)
+    msg.twist.twist.angular = Vector3(0.0, 0.0, yaw_rate)
+    return msg
+
+
+def tree_array_msg(trees, stamp, frame_id="map"):
+    """orchard_msgs/TreeArray from TreeTruth objects (ground truth: n_views 0, sigma 0)."""
+    msg = TreeArray(header=Header(stamp=stamp, frame_id=frame_id))
+    for t in trees:
+        msg.trees.append(Tree(id=t.id, row=t.row, position=Point(t.x, t.y, t.z_ground),
+                              height=t.height, trunk_diameter=t.trunk_diameter,
+                              crown_width=t.crown_width, n_views=0, height_sigma=0.0))
+    return msg
+
+
+def tree_markers_msg(trees, stamp, frame_id="map", ns="ground_truth"):
+    """Cylinders (crown width x height) and id labels for rviz."""
+    markers = MarkerArray()
+    for t in trees:
+        body = Marker(header=Header(stamp=stamp, frame_id=frame_id), ns=ns, id=2 * t.id,
+                      type=Marker.CYLINDER, action=Marker.ADD)
+        body.pose = Pose(Point(t.x, t.y, t.z_ground + t.height / 2.0), Quaternion(0, 0, 0, 1))
+        body.scale = Vector3(t.crown_width, t.crown_width, t.height)
+        body.color = ColorRGBA(0.2, 0.7, 0.2, 0.4)
+        label = Marker(header=Header(stamp=stamp, frame_id=frame_id), ns=ns + "_ids", id=2 * t.id + 1,
+                       type=Marker.TEXT_VIEW_FACING, action=Marker.ADD, text="tree %d (row %d)" % (t.id, t.row))
+        label.pose = Pose(Point(t.x, t.y, t.z_ground + t.height + 0.3), Quaternion(0, 0, 0, 1))
+        label.scale.z = 0.3
+        label.color = ColorRGBA(1.0, 1.0, 1.0, 1.0)
+        markers.markers += [body, label]
+    return markers
+
+
+def frame_truth_msg(boxes, stamp, frame_id):
+    """orchard_msgs/FrameTruth from frame_truth.TreeBox objects."""
+    msg = FrameTruth(header=Header(stamp=stamp, frame_id=frame_id))
+    for b in boxes:
+        msg.trees.append(TreeBox(tree_id=b.tree_id, x_min=b.x_min, y_min=b.y_min, x_max=b.x_max,
+                                 y_max=b.y_max, fully_in_view=bool(b.fully_in_view),
+                                 in_depth_range=bool(b.in_depth_range),
+                                 visible_fraction=b.visible_fraction, distance=b.distance,
+                                 height=b.height))
+    return msg
