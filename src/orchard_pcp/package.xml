@@ -5,6 +5,29 @@
   <description>The paper's point cloud pipeline (section 6) for tree detection and height, as a PCL nodelet and a command-line tool.</description>
   <maintainer email="dev@orchardscout.invalid">OrchardScout developers</maintainer>
   <license>BSD-3-Clause</license>
+
   <buildtool_depend>catkin</buildtool_depend>
+  <depend>roscpp</depend>
+  <depend>nodelet</depend>
+  <depend>pluginlib</depend>
+  <depend>sensor_msgs</depend>
+  <depend>geometry_msgs</depend>
+  <depend>visualization_msgs</depend>
+  <depend>std_msgs</depend>
+  <depend>tf2</depend>
+  <depend>tf2_ros</depend>
   <depend>orchard_msgs</depend>
+  <depend>libpcl-all-dev</depend>
+  <depend>eigen</depend>
+  <depend>yaml</depend>
+  <exec_depend>rospy</exec_depend>
+  <exec_depend>rosbag</exec_depend>
+  <exec_depend>orchard_sim</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <test_depend>rostest</test_depend>
+  <test_depend>gtest</test_depend>
+
+  <export>
+    <nodelet plugin="${prefix}/nodelet_plugins.xml"/>
+  </export>
 </package>

@@ -12,8 +12,9 @@ gimbal_max: 1.5707963267948966     # (float, rad, (gimbal_min, pi/2]) highest gi
 default_tolerance: 0.1             # (float, m, (0, 5]) goal position tolerance when a goal gives 0
 yaw_tolerance: 0.1                 # (float, rad, (0, pi]) goal yaw and gimbal tolerance
 takeoff_altitude: 1.5              # (float, m, [radius, 100]) height above the ground of the takeoff goal
-home_x: null                       # (float or null, m, finite) start x in the map; null = chosen by the simulator
-home_y: null                       # (float or null, m, finite) start y in the map; null = chosen by the simulator
+# home_x: 0.0                      # (float, m, finite) start x in the map; unset = chosen by the simulator
+#                                     (rosparam cannot hold null: leave the key out to keep it unset)
+# home_y: 0.0                      # (float, m, finite) start y in the map; unset = chosen by the simulator
 home_yaw: 0.0                      # (float, rad, [-pi, pi]) start yaw, 0 = facing +x (east)
 goal_timeout_factor: 3.0           # (float, -, [1, 100]) goal timeout = factor * nominal time (move + yaw + gimbal)
 goal_timeout_min: 10.0             # (float, s, (0, 3600]) shortest goal timeout

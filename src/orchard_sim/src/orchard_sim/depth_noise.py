@@ -55,6 +55,11 @@ class DepthNoiseConfig:
         return cls(rms_coeff=0.0, dropout_prob=0.0, hole_count=0.0, edge_dropout_prob=0.0)
 
 
+def noise_reach(cfg, depth_max):
+    """Depth (m) beyond which a return can never be valid: depth_max plus 6 sigma of the noise."""
+    return depth_max + 6.0 * cfg.rms_coeff * depth_max ** 2 + 0.01
+
+
 def discontinuities(z, threshold):
     """(H, W) bool: pixels with a 4-neighbour whose depth differs by more than threshold (m).
 
@@ -80,11 +85,14 @@ def apply_depth_noise(z_true, cfg, rng, depth_min, depth_max):
     """
     z_true = np.asarray(z_true, dtype=np.float32)
     h, w = z_true.shape
-    valid = np.isfinite(z_true) & (z_true > 0)
+    # Beyond the reach no noise can bring a depth back under depth_max: treat it as no return.
+    valid = np.isfinite(z_true) & (z_true > 0) & (z_true <= noise_reach(cfg, depth_max))
     z = np.where(valid, z_true, np.float32(0.0))
 
     if cfg.edge_dropout_prob > 0:
-        edge_idx = np.flatnonzero(discontinuities(z_true, cfg.edge_threshold) & valid)
+        # Why all edges, not only valid ones: the draws then do not depend on what lies beyond
+        # the reach, so a ray cast cut there (Renderer.render_depth) gives the very same noise.
+        edge_idx = np.flatnonzero(discontinuities(z, cfg.edge_threshold))
         drop = edge_idx[rng.random(len(edge_idx), dtype=np.float32) < cfg.edge_dropout_prob]
         valid.flat[drop] = False
 
@@ -133,3 +141,24 @@ def depth_to_cloud(z, intr):
     ok = np.isfinite(z) & (z > 0)
     zz = np.where(ok, z, np.float32(np.nan))
     return pixel_rays(intr).reshape(intr.height, intr.width, 3) * zz[..., None]
+
+
+def colorize_cloud(cloud, T_color_depth, color_intr, rgb):
+    """(H, W, 3) uint8 colour of each cloud point, looked up in the colour image (black where
+    invalid or outside it), as realsense-ros textures /camera/depth/color/points.
+
+    cloud: (H, W, 3) depth-optical points (NaN invalid); T_color_depth: depth optical frame in
+    the colour optical frame (4x4); rgb: (h, w, 3) colour image of color_intr. A cheap
+    alternative to shading the depth rays (Renderer.render_depth with want_rgb).
+    """
+    p = cloud.reshape(-1, 3).astype(np.float32)
+    q = p @ T_color_depth[:3, :3].T.astype(np.float32) + T_color_depth[:3, 3].astype(np.float32)
+    out = np.zeros((len(p), 3), dtype=np.uint8)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ok = np.isfinite(q[:, 2]) & (q[:, 2] > 0)
+        u = np.rint(color_intr.fx * q[:, 0] / q[:, 2] + color_intr.cx)
+        v = np.rint(color_intr.fy * q[:, 1] / q[:, 2] + color_intr.cy)
+        ok &= (u >= 0) & (u < color_intr.width) & (v >= 0) & (v < color_intr.height)
+    idx = np.flatnonzero(ok)
+    out[idx] = rgb[v[idx].astype(np.int64), u[idx].astype(np.int64)]
+    return out.reshape(cloud.shape)

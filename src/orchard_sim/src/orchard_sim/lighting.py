@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .config_check import check_int
+from .config_check import ConfigError, check_int, check_range
 
 # Rec. 709 luminance weights: colour temperature changes hue, not brightness.
 _LUMA = np.array([0.2126, 0.7152, 0.0722])
@@ -22,11 +22,26 @@ class Lighting:
     sun_elevation_deg: float = 40.0                # above the horizon (deg)
     intensity: float = 1.1                         # direct sun on a surface facing it (1 = nominal)
     color_temperature_k: float = 5800.0            # of the direct sun (K)
-    ambient: float = 0.35                          # sky light on an upward surface, same scale
-    sky_zenith_rgb: tuple = (0.32, 0.52, 0.88)     # display RGB in [0, 1]
+    ambient: float = 0.2                           # sky light on an upward surface, same scale
+    sky_zenith_rgb: tuple = (0.32, 0.52, 0.88)     # display (sRGB) colour in [0, 1]
     sky_horizon_rgb: tuple = (0.74, 0.83, 0.94)
-    haze: float = 0.008                            # extinction (1/m): fraction towards the horizon colour
+    haze: float = 0.004                            # extinction (1/m) towards the horizon colour
     overcast: bool = False                         # diffuse sky: no sun disc, soft light
+
+    def __post_init__(self):
+        self.validate()
+
+    def validate(self, prefix="lighting/"):
+        check_range(prefix + "sun_azimuth_deg", self.sun_azimuth_deg, -360.0, 360.0)
+        check_range(prefix + "sun_elevation_deg", self.sun_elevation_deg, 0.0, 90.0, low_open=True)
+        check_range(prefix + "intensity", self.intensity, 0.0, 5.0)
+        check_range(prefix + "color_temperature_k", self.color_temperature_k, 1000.0, 40000.0)
+        check_range(prefix + "ambient", self.ambient, 0.0, 2.0)
+        check_range(prefix + "haze", self.haze, 0.0, 1.0)
+        for name in ("sky_zenith_rgb", "sky_horizon_rgb"):
+            value = getattr(self, name)
+            if len(value) != 3 or not all(isinstance(c, (int, float)) and 0.0 <= c <= 1.0 for c in value):
+                raise ConfigError(prefix + name, value, "three numbers in [0, 1]")
 
     def sun_direction(self):
         """Unit vector from the scene towards the sun, map frame."""
@@ -69,16 +84,16 @@ def lighting_for_day(day):
     if overcast:
         # Clouds: weak grey-white direct light, strong ambient, more haze, pale sky.
         intensity = float(rng.uniform(0.6, 0.75))
-        ambient = float(rng.uniform(0.5, 0.65))
-        haze = float(rng.uniform(0.015, 0.03))
+        ambient = float(rng.uniform(0.45, 0.6))
+        haze = float(rng.uniform(0.008, 0.015))
         grey = float(rng.uniform(0.6, 0.78))
         zenith = (grey * 0.95, grey * 0.98, grey * 1.05)
         horizon = (grey * 1.08, grey * 1.1, grey * 1.12)
         temperature = float(rng.uniform(6000.0, 7500.0))
     else:
         intensity = float(rng.uniform(0.8, 1.3))
-        ambient = float(rng.uniform(0.25, 0.4))
-        haze = float(rng.uniform(0.004, 0.012))
+        ambient = float(rng.uniform(0.15, 0.25))
+        haze = float(rng.uniform(0.002, 0.006))
         blue = float(rng.uniform(0.8, 1.0))
         zenith = (0.32 * blue, 0.52 * blue, 0.88 * blue + 0.1 * (1 - blue))
         horizon = (0.72 + 0.05 * (1 - blue), 0.82, 0.93)

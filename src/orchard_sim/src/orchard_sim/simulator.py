@@ -13,9 +13,11 @@ import numpy as np
 from .camera_model import (Intrinsics, T_base_camera_link, T_link_color_optical, T_link_depth_optical,
                            T_map_base)
 from .collision import CollisionChecker
-from .depth_noise import apply_depth_noise, depth_to_cloud
+from .config_check import ConfigError
+from .camera_model import invert
+from .depth_noise import apply_depth_noise, colorize_cloud, depth_to_cloud
 from .drone import DroneState, KinematicDrone
-from .frame_truth import tree_boxes
+from .frame_truth import TreeVertexIndex, tree_boxes
 from .goal import ACTIVE, IDLE, PREEMPTED, GoalStatus, GoalTracker, land_goal, takeoff_goal
 from .lighting import lighting_for_day
 from .mesh import build_mesh
@@ -80,10 +82,11 @@ class Simulator:
         self.sim_cfg = sim_cfg
         self.lighting = lighting or lighting_for_day(world.config.day)
         self.mesh = build_mesh(world)
-        self.renderer = Renderer(self.mesh, self.lighting)
-        self.collision_checker = CollisionChecker(world)
         seed = world.config.seed if sim_cfg.noise_seed < 0 else sim_cfg.noise_seed
-        self.rng = np.random.default_rng(seed)
+        self.renderer = Renderer(self.mesh, self.lighting, seed=seed)
+        self.tree_index = TreeVertexIndex(self.mesh)
+        self.collision_checker = CollisionChecker(world)
+        self.rng = camera_cfg.noise.make_rng(seed)
 
         hx, hy, hyaw = default_home(world)
         if drone_cfg.home_x is not None:
@@ -101,6 +104,9 @@ class Simulator:
         self.goal_status = GoalStatus(IDLE)     # status of goal number goal_seq
 
         d, c = camera_cfg.depth, camera_cfg.color
+        if c.fps != d.fps:
+            raise ConfigError("camera/color/fps", c.fps,
+                              "equal to camera/depth/fps (%g): both streams are rendered together" % d.fps)
         self.depth_intr = Intrinsics.from_fov(d.width, d.height, d.hfov_deg, d.vfov_deg)
         self.color_intr = Intrinsics.from_fov(c.width, c.height, c.hfov_deg, c.vfov_deg)
         self.camera_enabled = sim_cfg.camera_enabled
@@ -209,14 +215,17 @@ class Simulator:
         T_mb, T_mc, T_md = self.camera_poses()
         view = self.renderer.render(T_mc, self.color_intr, want_color=True)
         aligned = apply_depth_noise(view.z, cfg.noise, self.rng, cfg.depth_min, cfg.depth_max)
-        depth, depth_rgb = self.renderer.render_depth(T_md, self.depth_intr, cfg.noise, self.rng,
-                                                      cfg.depth_min, cfg.depth_max)
+        depth, _ = self.renderer.render_depth(T_md, self.depth_intr, cfg.noise, self.rng,
+                                              cfg.depth_min, cfg.depth_max, want_rgb=False)
+        cloud = depth_to_cloud(depth, self.depth_intr)
+        # Texture the cloud from the colour image, as realsense-ros does (and 10x cheaper than shading).
+        cloud_rgb = colorize_cloud(cloud, invert(T_mc) @ T_md, self.color_intr, view.rgb)
         frame = CameraFrame(
             stamp=self.time, T_map_base=T_mb, gimbal_pitch=self.drone.state.gimbal_pitch,
             T_map_color_optical=T_mc, T_map_depth_optical=T_md, color=view.rgb,
-            aligned_depth=aligned, depth=depth, cloud_xyz=depth_to_cloud(depth, self.depth_intr),
-            cloud_rgb=depth_rgb,
-            truth=tree_boxes(self.world, self.mesh, T_mc, self.color_intr, view, cfg.depth_max))
+            aligned_depth=aligned, depth=depth, cloud_xyz=cloud, cloud_rgb=cloud_rgb,
+            truth=tree_boxes(self.world, self.mesh, T_mc, self.color_intr, view, cfg.depth_max,
+                             index=self.tree_index))
         frame.render_time = self._wall() - start
         self.frames_rendered += 1
         return frame

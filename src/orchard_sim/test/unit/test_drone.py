@@ -301,12 +301,13 @@ def test_yaml_lists_every_key_with_its_default():
         text = f.read()
     values = yaml.safe_load(text)
     defaults = dataclasses.asdict(DroneConfig())
-    assert set(values) == set(defaults)
+    # rosparam cannot hold null: keys whose default is None are documented as comments.
+    unset = {k for k, v in defaults.items() if v is None}
+    assert set(values) == set(defaults) - unset
+    for key in unset:
+        assert "# %s:" % key in text, "undocumented optional key " + key
     for key, value in values.items():
-        if value is None:
-            assert defaults[key] is None, key
-        else:
-            assert value == pytest.approx(defaults[key]), key
+        assert value == pytest.approx(defaults[key]), key
     for line in text.splitlines():
         if line and not line.startswith("#"):
             assert "# (" in line, "undocumented key line: " + line

@@ -1,0 +1,66 @@
+// The stages of the pipeline as free functions, each with the PCL implementation the paper used
+// (stages_pcl.cpp) and, where the project has one, a faster grid implementation
+// (stages_fast.cpp). Pipeline (pipeline.h) chains them; tests call them one by one.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "orchard_pcp/config.h"
+#include "orchard_pcp/pipeline.h"
+
+namespace orchard_pcp {
+namespace stages {
+
+using Clusters = std::vector<std::vector<int>>;
+
+// --- NaN removal and ROI (sec. 6) ---------------------------------------------------------
+// Points with a non-finite coordinate dropped; the output is unorganized (height 1).
+void removeNaN(const Cloud& in, Cloud& out);
+// Points inside the ROI.
+void cropRoi(const Cloud& in, const Roi& roi, Cloud& out);
+// Both in one pass (the fast order): finite and inside the ROI.
+void removeNaNAndCrop(const Cloud& in, const Roi& roi, Cloud& out);
+
+// --- voxel grid (sec. 6) -------------------------------------------------------------------
+// pcl::VoxelGrid: centroid of the points of each voxel, voxels aligned to multiples of leaf.
+void voxelPcl(const Cloud::ConstPtr& in, double leaf, Cloud& out);
+// Same voxels (same float arithmetic as PCL), keys radix-sorted, centroids in the same order.
+void voxelGrid(const Cloud& in, double leaf, Cloud& out);
+
+// --- statistical outlier removal (sec. 6) --------------------------------------------------
+// pcl::StatisticalOutlierRemoval with a k-d tree: mean distance to the k nearest neighbours,
+// removed when above (mean + mul * std) of all those mean distances.
+void outliersPcl(const Cloud::ConstPtr& in, int k, double stddev_mul, Cloud& out);
+// The same statistic with exact k nearest neighbours found in a voxel hash.
+void outliersGrid(const Cloud& in, int k, double stddev_mul, Cloud& out);
+// Mean distance to the k nearest neighbours of every point (exact), as both use it.
+void meanKnnDistances(const Cloud& in, int k, std::vector<float>& mean_distance);
+
+// --- moving least squares (sec. 6) ---------------------------------------------------------
+void mlsPcl(const Cloud::ConstPtr& in, double radius, int order, Cloud& out);
+// Cheaper MLS: each point projected on the plane fitted (Gaussian weights, as PCL's MLS) to the
+// points of the voxel-hash cells around it (order 0 and 1: a plane).
+void mlsGrid(const Cloud& in, double radius, int order, Cloud& out);
+
+// --- RANSAC ground plane (sec. 6) ----------------------------------------------------------
+// Largest plane; returns false when none with >= min_inliers. plane: unit normal, oriented so
+// that normal . up > 0.
+bool groundPlane(const Cloud::ConstPtr& in, const GroundConfig& config, const Eigen::Vector3f& up,
+                 Eigen::Vector4f& plane, std::vector<int>& inliers);
+// in minus the points at `remove` (sorted ascending) -> out; the removed ones -> removed.
+void splitByIndices(const Cloud& in, const std::vector<int>& remove, Cloud& out, Cloud& removed);
+
+// --- Euclidean clustering (sec. 6) ---------------------------------------------------------
+// pcl::EuclideanClusterExtraction with a k-d tree (sorted: PCL's default). Clusters of every size
+// (min 1), largest first.
+void clustersPcl(const Cloud::ConstPtr& in, double tolerance, bool sorted_search, Clusters& clusters);
+// Connected components of the tolerance graph by union-find over a grid of cell = tolerance:
+// exactly the same clusters as PCL's, largest first (ties: lowest first index first).
+void clustersGrid(const Cloud& in, double tolerance, Clusters& clusters);
+
+// Sorts clusters largest first, ties by their smallest index, each cluster ascending.
+void canonicalOrder(Clusters& clusters);
+
+}  // namespace stages
+}  // namespace orchard_pcp

@@ -1,0 +1,159 @@
+"""Evaluation frames for the point cloud pipeline, rendered with the orchard_sim core (no ROS).
+
+The paper recorded its test frames with the D435i held horizontal, flying between the rows
+(sec. 5, 8.1): here the camera moves along a lane at a fixed height and distance from one row,
+looking across at it, and every frame is written as
+
+* ``frame_NNNN.pcd``: the organized cloud (x y z float32, W x H, NaN invalid) in
+  ``camera_depth_optical_frame``, exactly the points of the simulator's /camera/depth/color/points;
+* ``frame_NNNN_owner.npy``: (H, W) int16 owner of each pixel (tree id >= 0, orchard_sim.world
+  OWNER_* codes, -100 for sky), for the evaluation's cluster-to-tree matching;
+* one line of ``frames.json``: pose ``T_map_optical``, intrinsics, gimbal pitch and the per-tree
+  frame truth (orchard_sim.frame_truth.TreeBox, in depth-image pixels), plus the world's trees.
+
+A dataset is deterministic in (world seed, season, day, noise seed, poses).
+"""
+import json
+import math
+import os
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+FRAMES_INDEX = "frames.json"
+FORMAT_VERSION = 1
+
+
+@dataclass
+class FramesConfig:
+    """What to render (lengths in m, angles in degrees)."""
+    seed: int = 101                 # world seed: the evaluation uses seeds nothing was tuned on
+    season: str = "leafy"           # leafy | leafless
+    day: int = 3                    # lighting (irrelevant for depth, kept for the record)
+    rows: int = 5                   # 5 rows x 5 trees: the paper's 25 test trees (sec. 8.1)
+    trees_per_row: int = 5
+    row_spacing: float = 4.0
+    tree_spacing: float = 1.5
+    height_min: float = 1.5
+    height_max: float = 3.0
+    camera_distance: float = 2.6    # horizontal, from the row centre line to the camera
+    camera_height: float = 1.2      # above the ground, optical centre
+    pitch_deg: float = 0.0          # gimbal pitch, + = looking down (the paper: horizontal)
+    step: float = 0.35              # between frames along the lane
+    frames_per_row: int = 22        # 5 rows x 22 = the paper's 110 frames (sec. 8.1)
+    width: int = 1280               # D435i depth stream (the paper: 1280x720, sec. 5)
+    height: int = 720
+    noise: bool = True              # D435i depth noise model of orchard_sim
+    noise_seed: int = 7
+    world_overrides: dict = field(default_factory=dict)   # any other WorldConfig key
+
+    def world_config(self):
+        from orchard_sim.world_config import WorldConfig
+        values = dict(seed=self.seed, season=self.season, day=self.day, rows=self.rows,
+                      trees_per_row=self.trees_per_row, row_spacing=self.row_spacing,
+                      tree_spacing=self.tree_spacing, height_min=self.height_min,
+                      height_max=self.height_max)
+        values.update(self.world_overrides)
+        return WorldConfig(**values)
+
+
+def lane_poses(world, cfg):
+    """[(row, x, y, yaw)] of the camera (optical centre xy) along the lane before each row.
+
+    The camera looks across at row ``r`` from the lane on its -across side, ``camera_distance``
+    from the row centre line, and moves along the row so every tree is seen several times.
+    """
+    from orchard_sim.orchard import row_frame
+    wc = world.config
+    origin, along, across = row_frame(wc)
+    yaw = math.atan2(across[1], across[0])          # base_link x (camera forward) = +across
+    length = (wc.trees_per_row - 1) * wc.tree_spacing
+    n = cfg.frames_per_row
+    # Centred on the row, spaced by `step` (or spread over the row when it is too long).
+    span = cfg.step * (n - 1)
+    u = np.linspace(0.5 * (length - span), 0.5 * (length + span), n) if n > 1 else np.array([0.5 * length])
+    poses = []
+    for r in range(wc.rows):
+        v = r * wc.row_spacing - cfg.camera_distance
+        for ui in u:
+            xy = origin + ui * along + v * across
+            poses.append((r, float(xy[0]), float(xy[1]), yaw))
+    return poses
+
+
+def camera_setup(cfg):
+    from orchard_sim.camera_model import CameraConfig, StreamConfig
+    from orchard_sim.depth_noise import DepthNoiseConfig
+    cam = CameraConfig(depth=StreamConfig(cfg.width, cfg.height, 87.0, 58.0, 15.0),
+                       noise=DepthNoiseConfig() if cfg.noise else DepthNoiseConfig.noiseless())
+    return cam
+
+
+def render_frames(cfg, out_dir, limit=None, compressed=True, progress=None):
+    """Render the frames of ``cfg`` into ``out_dir``; returns the list of frame records."""
+    from orchard_sim.camera_model import T_map_optical
+    from orchard_sim.depth_noise import apply_depth_noise, depth_to_cloud
+    from orchard_sim.frame_truth import TreeVertexIndex, tree_boxes
+    from orchard_sim.lighting import lighting_for_day
+    from orchard_sim.mesh import build_mesh
+    from orchard_sim.orchard import generate_world
+    from orchard_sim.renderer import Renderer
+    from orchard_sim.truth_io import tree_to_dict
+
+    from .pcd_io import write_pcd
+
+    os.makedirs(out_dir, exist_ok=True)
+    world = generate_world(cfg.world_config())
+    mesh = build_mesh(world)
+    renderer = Renderer(mesh, lighting_for_day(cfg.day), shadows=False)
+    index = TreeVertexIndex(mesh)
+    cam = camera_setup(cfg)
+    intr = cam.depth_intrinsics()
+    rng = np.random.default_rng(cfg.noise_seed)
+    pitch = math.radians(cfg.pitch_deg)
+    records = []
+    poses = lane_poses(world, cfg)
+    if limit is not None:
+        poses = poses[:limit]
+    for k, (row, x, y, yaw) in enumerate(poses):
+        # base_link height such that the optical centre is at camera_height above the ground
+        # (camera_link pivots at (mount_x, 0, mount_z) of base_link).
+        zg = float(world.ground_z(x, y))
+        T_probe = T_map_optical(x, y, 0.0, yaw, pitch, cam, "depth")
+        z_base = zg + cfg.camera_height - T_probe[2, 3]
+        # The pivot offset mount_x moves the optical centre forward: place base_link so the
+        # optical centre lies exactly at (x, y).
+        T = T_map_optical(x, y, z_base, yaw, pitch, cam, "depth")
+        dx, dy = x - T[0, 3], y - T[1, 3]
+        T = T_map_optical(x + dx, y + dy, z_base, yaw, pitch, cam, "depth")
+        view = renderer.render(T, intr, want_color=False)
+        depth = apply_depth_noise(view.z, cam.noise, rng, cam.depth_min, cam.depth_max)
+        cloud = depth_to_cloud(depth, intr)
+        boxes = tree_boxes(world, mesh, T, intr, view, cam.depth_max, index=index)
+        name = "frame_%04d" % k
+        write_pcd(os.path.join(out_dir, name + ".pcd"), cloud, compressed=compressed)
+        np.save(os.path.join(out_dir, name + "_owner.npy"), view.owner.astype(np.int16))
+        records.append(dict(
+            name=name, row=row, T_map_optical=T.tolist(), pitch_deg=cfg.pitch_deg,
+            intrinsics=dict(width=intr.width, height=intr.height, fx=intr.fx, fy=intr.fy,
+                            cx=intr.cx, cy=intr.cy),
+            depth_max=cam.depth_max,
+            trees=[_box_dict(b) for b in boxes]))
+        if progress:
+            progress(k + 1, len(poses))
+    index_doc = dict(format_version=FORMAT_VERSION, config=asdict(cfg),
+                     frame="camera_depth_optical_frame",
+                     world_trees=[tree_to_dict(t) for t in world.trees], frames=records)
+    with open(os.path.join(out_dir, FRAMES_INDEX), "w") as f:
+        json.dump(index_doc, f)
+    return records
+
+
+def _box_dict(b):
+    d = asdict(b)
+    return {k: (v.item() if isinstance(v, np.generic) else v) for k, v in d.items()}
+
+
+def load_index(folder):
+    with open(os.path.join(folder, FRAMES_INDEX)) as f:
+        return json.load(f)
