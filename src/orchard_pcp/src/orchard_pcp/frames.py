@@ -6,7 +6,7 @@ looking across at it, and every frame is written as
 
 * ``frame_NNNN.pcd``: the organized cloud (x y z float32, W x H, NaN invalid) in
   ``camera_depth_optical_frame``, exactly the points of the simulator's /camera/depth/color/points;
-* ``frame_NNNN_owner.npy``: (H, W) int16 owner of each pixel (tree id >= 0, orchard_sim.world
+* ``frame_NNNN_owner.npz``: (H, W) int16 ``owner`` of each pixel (tree id >= 0, orchard_sim.world
   OWNER_* codes, -100 for sky), for the evaluation's cluster-to-tree matching;
 * one line of ``frames.json``: pose ``T_map_optical``, intrinsics, gimbal pitch and the per-tree
   frame truth (orchard_sim.frame_truth.TreeBox, in depth-image pixels), plus the world's trees.
@@ -132,7 +132,10 @@ def render_frames(cfg, out_dir, limit=None, compressed=True, progress=None):
         boxes = tree_boxes(world, mesh, T, intr, view, cam.depth_max, index=index)
         name = "frame_%04d" % k
         write_pcd(os.path.join(out_dir, name + ".pcd"), cloud, compressed=compressed)
-        np.save(os.path.join(out_dir, name + "_owner.npy"), view.owner.astype(np.int16))
+        np.savez_compressed(os.path.join(out_dir, name + "_owner.npz"), owner=view.owner.astype(np.int16))
+        in_range = in_range_fractions(view, cam.depth_max)
+        for b in boxes:
+            b.in_range_fraction = in_range.get(b.tree_id, 0.0)
         records.append(dict(
             name=name, row=row, T_map_optical=T.tolist(), pitch_deg=cfg.pitch_deg,
             intrinsics=dict(width=intr.width, height=intr.height, fx=intr.fx, fy=intr.fy,
@@ -149,9 +152,29 @@ def render_frames(cfg, out_dir, limit=None, compressed=True, progress=None):
     return records
 
 
+def in_range_fractions(view, depth_max):
+    """{tree id: fraction of its pixels whose true depth is within depth_max}."""
+    own = view.owner.ravel()
+    trees = own >= 0
+    if not trees.any():
+        return {}
+    ids = own[trees]
+    near = (view.z.ravel()[trees] <= depth_max)
+    total = np.bincount(ids)
+    inside = np.bincount(ids, weights=near.astype(np.float64), minlength=len(total))
+    return {int(i): float(inside[i] / total[i]) for i in np.flatnonzero(total)}
+
+
 def _box_dict(b):
     d = asdict(b)
+    d["in_range_fraction"] = float(getattr(b, "in_range_fraction", 0.0))
     return {k: (v.item() if isinstance(v, np.generic) else v) for k, v in d.items()}
+
+
+def load_owner(folder, name):
+    """(H, W) int16 owner image of a frame."""
+    with np.load(os.path.join(folder, name + "_owner.npz")) as z:
+        return z["owner"]
 
 
 def load_index(folder):
