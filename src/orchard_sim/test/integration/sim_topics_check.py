@@ -11,7 +11,7 @@ import rostest
 import tf2_ros
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
-from orchard_msgs.msg import FlyToAction, FlyToGoal, FrameTruth, TreeArray
+from orchard_msgs.msg import CollisionEvent, FlyToAction, FlyToGoal, FrameTruth, TreeArray
 from sensor_msgs.msg import CameraInfo, Image, PointCloud2
 from std_srvs.srv import Trigger
 
@@ -65,7 +65,7 @@ class SimTopics(unittest.TestCase):
         self.assertTrue(self.client.wait_for_result(rospy.Duration(300)), "fly_to timed out")
         return self.client.get_result()
 
-    def test_flight_and_streams(self):
+    def test_1_flight_and_streams(self):
         truth = rospy.wait_for_message("/sim/ground_truth/trees", TreeArray, timeout=60)
         self.assertEqual(len(truth.trees), 15)
         rospy.wait_for_service("/drone/takeoff", 60)
@@ -131,6 +131,34 @@ class SimTopics(unittest.TestCase):
         q = opt.transform.rotation
         z_axis_z = 1 - 2 * (q.x ** 2 + q.y ** 2)  # R[2, 2]: map z of the optical axis
         self.assertLess(abs(z_axis_z), 0.05)
+
+    def test_2_faults_are_reported_and_the_node_survives(self):
+        """A NaN goal and an out-of-bounds goal are refused with a reason; a goal through a stem
+        aborts with a collision event; the drone still answers afterwards."""
+        goal = FlyToGoal()
+        goal.target.header.frame_id = "map"
+        goal.target.pose.position.x = float("nan")
+        goal.target.pose.orientation.w = 1.0
+        self.client.send_goal(goal)
+        self.assertTrue(self.client.wait_for_result(rospy.Duration(30)))
+        result = self.client.get_result()
+        self.assertFalse(result.success)
+        self.assertIn("x", result.message)
+        result = self.fly(0.0, 0.0, 500.0, 0.0)
+        self.assertFalse(result.success)
+        self.assertIn("bound", result.message)
+
+        truth = rospy.wait_for_message("/sim/ground_truth/trees", TreeArray, timeout=30)
+        tree = truth.trees[0]
+        self.assertTrue(self.fly(tree.position.x, tree.position.y - 1.8, 0.6, math.pi / 2).success)
+        result = self.fly(tree.position.x, tree.position.y + 1.8, 0.6, math.pi / 2)
+        self.assertFalse(result.success)
+        self.assertIn("collision with tree %d" % tree.id, result.message)
+        event = rospy.wait_for_message("/sim/collisions", CollisionEvent, timeout=30)
+        self.assertGreaterEqual(event.count, 1)
+        self.assertIn("tree %d" % tree.id, event.obstacle)
+        # Backing off the way it came works: the node and the drone are alive.
+        self.assertTrue(self.fly(tree.position.x, tree.position.y - 1.8, 0.6, math.pi / 2).success)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,406 @@
+#include "orchard_mapping/scan_insertion.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace orchard_mapping
+{
+std::string InsertionConfig::validate() const
+{
+  if (!std::isfinite(max_range))
+  {
+    std::ostringstream s;
+    s << "sensor_model/max_range = " << max_range << " m is not finite (<= 0 = unlimited)";
+    return s.str();
+  }
+  return "";
+}
+
+// ---- KeySet ------------------------------------------------------------------------------------
+KeySet::KeySet()
+{
+  table_.assign(1u << 12, kEmpty);
+  mask_ = table_.size() - 1;
+  shift_ = 64 - 12;
+}
+
+void KeySet::clear()
+{
+  // Only the used slots are dirty: clearing them is cheaper than a full fill for sparse use.
+  if (keys_.size() * 8 < table_.size())
+  {
+    for (std::uint64_t p : keys_)
+    {
+      std::size_t i = slot(p);
+      while (table_[i] != p)
+        i = (i + 1) & mask_;
+      table_[i] = kEmpty;
+    }
+    // Every key is removed, so a probe that walks over an already emptied slot still finds its key.
+  }
+  else
+  {
+    std::fill(table_.begin(), table_.end(), kEmpty);
+  }
+  keys_.clear();
+  size_ = 0;
+}
+
+void KeySet::grow()
+{
+  std::vector<std::uint64_t> keys;
+  keys.swap(keys_);
+  table_.assign(table_.size() * 2, kEmpty);
+  mask_ = table_.size() - 1;
+  --shift_;
+  size_ = 0;
+  keys_.reserve(keys.size() * 2);
+  for (std::uint64_t p : keys)
+    insert(p);
+}
+
+// ---- Morton codes ------------------------------------------------------------------------------
+namespace
+{
+inline std::uint64_t spread3(std::uint64_t v)  // 16 bits -> every third bit of 48
+{
+  v &= 0xffff;
+  v = (v | (v << 16)) & 0x0000ff0000ffull;
+  v = (v | (v << 8)) & 0x00f00f00f00full;
+  v = (v | (v << 4)) & 0x0c30c30c30c3ull;
+  v = (v | (v << 2)) & 0x249249249249ull;
+  return v;
+}
+inline std::uint64_t compact3(std::uint64_t v)
+{
+  v &= 0x249249249249ull;
+  v = (v | (v >> 2)) & 0x0c30c30c30c3ull;
+  v = (v | (v >> 4)) & 0x00f00f00f00full;
+  v = (v | (v >> 8)) & 0x0000ff0000ffull;
+  v = (v | (v >> 16)) & 0xffff;
+  return v;
+}
+
+// LSD radix sort of the updates by their 48-bit Morton code, 8 bits per pass.
+void radixSort(std::vector<KeyUpdate>& v, std::vector<KeyUpdate>& tmp)
+{
+  const std::size_t n = v.size();
+  if (n < 256)
+  {
+    std::sort(v.begin(), v.end(), [](const KeyUpdate& a, const KeyUpdate& b) { return a.morton < b.morton; });
+    return;
+  }
+  tmp.resize(n);
+  std::uint64_t all_or = 0;
+  for (const auto& u : v)
+    all_or |= u.morton;
+  for (unsigned shift = 0; shift < 48; shift += 8)
+  {
+    if (((all_or >> shift) & 0xff) == 0)
+      continue;  // every code has zeros here: the pass would not move anything
+    std::size_t count[257] = { 0 };
+    for (const auto& u : v)
+      ++count[((u.morton >> shift) & 0xff) + 1];
+    for (int i = 0; i < 256; ++i)
+      count[i + 1] += count[i];
+    for (const auto& u : v)
+      tmp[count[(u.morton >> shift) & 0xff]++] = u;
+    v.swap(tmp);
+  }
+}
+
+struct BatchContext
+{
+  octomap::OcTree& tree;
+  float clamp_min, clamp_max;
+  unsigned depth;
+};
+
+// Mirrors OccupancyOcTreeBase::updateNodeRecurs (non-lazy) for a whole sorted key range at once.
+void updateRange(BatchContext& ctx, octomap::OcTreeNode* node, bool node_just_created, const KeyUpdate* begin,
+                 const KeyUpdate* end, unsigned depth)
+{
+  octomap::OcTree& tree = ctx.tree;
+  if (depth == ctx.depth)
+  {
+    // Keys are distinct: exactly one update reaches a leaf.
+    tree.updateNodeLogOdds(node, begin->log_odds);
+    return;
+  }
+  if (!node_just_created && !tree.nodeHasChildren(node))
+  {
+    // A leaf above full depth (a pruned node): OcTree::updateNode's early abort skips every update
+    // that cannot change it (already clamped in the update's direction).
+    const float lo = node->getLogOdds();
+    bool all_hits = true, all_misses = true;
+    for (const KeyUpdate* u = begin; u != end && (all_hits || all_misses); ++u)
+    {
+      all_hits &= u->log_odds >= 0.0f;
+      all_misses &= u->log_odds <= 0.0f;
+    }
+    if ((all_hits && lo >= ctx.clamp_max) || (all_misses && lo <= ctx.clamp_min))
+      return;
+  }
+  const unsigned shift = 3 * (ctx.depth - 1 - depth);
+  for (const KeyUpdate* p = begin; p != end;)
+  {
+    const unsigned idx = static_cast<unsigned>((p->morton >> shift) & 7);
+    const KeyUpdate* q = p + 1;
+    while (q != end && static_cast<unsigned>((q->morton >> shift) & 7) == idx)
+      ++q;
+    bool created = false;
+    if (!tree.nodeChildExists(node, idx))
+    {
+      if (!tree.nodeHasChildren(node) && !node_just_created)
+        tree.expandNode(node);  // pruned node: its 8 children inherit its value
+      else
+      {
+        tree.createNodeChild(node, idx);
+        created = true;
+      }
+    }
+    updateRange(ctx, tree.getNodeChild(node, idx), created, p, q, depth + 1);
+    p = q;
+  }
+  if (!tree.pruneNode(node))
+    node->updateOccupancyChildren();
+}
+}  // namespace
+
+std::uint64_t mortonCode(const octomap::OcTreeKey& key)
+{
+  return spread3(key[0]) | (spread3(key[1]) << 1) | (spread3(key[2]) << 2);
+}
+
+octomap::OcTreeKey mortonDecode(std::uint64_t code)
+{
+  return octomap::OcTreeKey(static_cast<octomap::key_type>(compact3(code)),
+                            static_cast<octomap::key_type>(compact3(code >> 1)),
+                            static_cast<octomap::key_type>(compact3(code >> 2)));
+}
+
+void batchUpdate(octomap::OcTree& tree, std::vector<KeyUpdate>& updates)
+{
+  if (updates.empty())
+    return;
+  static thread_local std::vector<KeyUpdate> tmp;
+  radixSort(updates, tmp);
+  std::size_t first = 0;
+  if (tree.getRoot() == nullptr)
+  {
+    // The root is protected in OcTree: let updateNode create it with the first key.
+    tree.updateNode(mortonDecode(updates[0].morton), updates[0].log_odds, false);
+    first = 1;
+  }
+  if (first == updates.size())
+    return;
+  BatchContext ctx{ tree, tree.getClampingThresMinLog(), tree.getClampingThresMaxLog(), tree.getTreeDepth() };
+  updateRange(ctx, tree.getRoot(), false, updates.data() + first, updates.data() + updates.size(), 0);
+}
+
+// ---- fast insertion ----------------------------------------------------------------------------
+ScanInserter::ScanInserter(const InsertionConfig& config) : config_(config)
+{
+}
+
+InsertionStats ScanInserter::insert(octomap::OcTree& tree, const octomap::Pointcloud& points,
+                                    const octomap::point3d& origin)
+{
+  if (points.size() == 0)
+    return insert(tree, nullptr, 0, 3, origin);
+  return insert(tree, &points[0](0), points.size(), sizeof(octomap::point3d) / sizeof(float), origin);
+}
+
+void ScanInserter::castRay(const octomap::OcTree& tree, const octomap::point3d& origin,
+                           const octomap::OcTreeKey& key_origin, const octomap::OcTreeKey& key_end,
+                           InsertionStats& stats)
+{
+  // Amanatides & Woo 3D DDA, step for step as OcTreeBaseImpl::computeRayKeys (so a ray visits the
+  // same voxels), writing straight into the free set instead of a KeyRay.
+  if (key_origin == key_end)
+    return;
+  free_.insert(KeySet::pack(key_origin));
+  const octomap::point3d end = tree.keyToCoord(key_end);
+  octomap::point3d direction = end - origin;
+  const float length = static_cast<float>(direction.norm());
+  direction /= length;
+  const double resolution = tree.getResolution();
+  int step[3];
+  double t_max[3], t_delta[3];
+  octomap::OcTreeKey current = key_origin;
+  for (unsigned i = 0; i < 3; ++i)
+  {
+    if (direction(i) > 0.0)
+      step[i] = 1;
+    else if (direction(i) < 0.0)
+      step[i] = -1;
+    else
+      step[i] = 0;
+    if (step[i] != 0)
+    {
+      double border = tree.keyToCoord(current[i]);
+      border += static_cast<float>(step[i] * resolution * 0.5);
+      t_max[i] = (border - origin(i)) / direction(i);
+      t_delta[i] = resolution / std::fabs(direction(i));
+    }
+    else
+    {
+      t_max[i] = std::numeric_limits<double>::max();
+      t_delta[i] = std::numeric_limits<double>::max();
+    }
+  }
+  while (true)
+  {
+    unsigned dim;
+    if (t_max[0] < t_max[1])
+      dim = t_max[0] < t_max[2] ? 0 : 2;
+    else
+      dim = t_max[1] < t_max[2] ? 1 : 2;
+    const int next = static_cast<int>(current[dim]) + step[dim];
+    if (next < 0 || next > 0xffff)
+    {
+      ++stats.out_of_map;
+      return;
+    }
+    current[dim] = static_cast<octomap::key_type>(next);
+    t_max[dim] += t_delta[dim];
+    if (current == key_end)
+      return;
+    if (std::min(std::min(t_max[0], t_max[1]), t_max[2]) > length)
+      return;  // overshot the end point (rounding): stop as computeRayKeys does
+    free_.insert(KeySet::pack(current));
+  }
+}
+
+InsertionStats ScanInserter::insert(octomap::OcTree& tree, const float* xyz, std::size_t n, std::size_t stride,
+                                    const octomap::point3d& origin)
+{
+  InsertionStats stats;
+  stats.points = n;
+  occupied_.clear();
+  far_ends_.clear();
+  free_.clear();
+
+  octomap::OcTreeKey key_origin;
+  if (!tree.coordToKeyChecked(origin, key_origin))
+  {
+    stats.out_of_map = n;
+    return stats;
+  }
+  const double max_range = config_.max_range;
+  const bool limited = max_range > 0.0;
+  const float max_range_sq = static_cast<float>(max_range * max_range);
+
+  // 1. End voxels: occupied (point within range) or far (ray clipped at max_range).
+  std::uint64_t last_occupied = ~std::uint64_t(0);
+  octomap::OcTreeKey key;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const float* p = xyz + i * stride;
+    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
+    {
+      ++stats.nonfinite;
+      continue;
+    }
+    const float dx = p[0] - origin.x(), dy = p[1] - origin.y(), dz = p[2] - origin.z();
+    const float d2 = dx * dx + dy * dy + dz * dz;
+    if (limited && d2 > max_range_sq)
+    {
+      ++stats.beyond_range;
+      const float f = static_cast<float>(max_range) / std::sqrt(d2);
+      if (!tree.coordToKeyChecked(octomap::point3d(origin.x() + dx * f, origin.y() + dy * f, origin.z() + dz * f),
+                                  key))
+      {
+        ++stats.out_of_map;
+        continue;
+      }
+      far_ends_.insert(KeySet::pack(key));
+      continue;
+    }
+    if (!tree.coordToKeyChecked(octomap::point3d(p[0], p[1], p[2]), key))
+    {
+      ++stats.out_of_map;
+      continue;
+    }
+    const std::uint64_t packed = KeySet::pack(key);
+    if (packed == last_occupied)
+      continue;  // neighbouring pixels mostly end in the same voxel
+    last_occupied = packed;
+    occupied_.insert(packed);
+  }
+  stats.end_voxels = occupied_.size() + far_ends_.size();
+
+  // 2. One ray per end voxel.
+  for (std::uint64_t packed : occupied_.keys())
+    castRay(tree, origin, key_origin, KeySet::unpack(packed), stats);
+  for (std::uint64_t packed : far_ends_.keys())
+    castRay(tree, origin, key_origin, KeySet::unpack(packed), stats);
+
+  // 3. Updates: misses for free voxels not seen occupied in this scan, hits for occupied ones.
+  const float hit = tree.getProbHitLog(), miss = tree.getProbMissLog();
+  updates_.clear();
+  updates_.reserve(free_.size() + occupied_.size());
+  for (std::uint64_t packed : free_.keys())
+    if (!occupied_.contains(packed))
+      updates_.push_back(KeyUpdate{ mortonCode(KeySet::unpack(packed)), miss });
+  stats.free_keys = updates_.size();
+  for (std::uint64_t packed : occupied_.keys())
+    updates_.push_back(KeyUpdate{ mortonCode(KeySet::unpack(packed)), hit });
+  stats.occupied_keys = occupied_.size();
+  batchUpdate(tree, updates_);
+  return stats;
+}
+
+// ---- baseline: octomap_server's insertScan -----------------------------------------------------
+InsertionStats insertPerRay(octomap::OcTree& tree, const octomap::Pointcloud& points, const octomap::point3d& origin,
+                            const InsertionConfig& config)
+{
+  InsertionStats stats;
+  stats.points = points.size();
+  octomap::KeySet free_cells, occupied_cells;
+  octomap::KeyRay ray;
+  octomap::OcTreeKey key;
+  const double max_range = config.max_range;
+  for (std::size_t i = 0; i < points.size(); ++i)
+  {
+    const octomap::point3d& point = points[i];
+    if (!std::isfinite(point.x()) || !std::isfinite(point.y()) || !std::isfinite(point.z()))
+    {
+      ++stats.nonfinite;
+      continue;
+    }
+    ++stats.end_voxels;
+    if (max_range <= 0.0 || (point - origin).norm() <= max_range)
+    {
+      if (tree.computeRayKeys(origin, point, ray))
+        free_cells.insert(ray.begin(), ray.end());
+      else
+        ++stats.out_of_map;
+      if (tree.coordToKeyChecked(point, key))
+        occupied_cells.insert(key);
+    }
+    else
+    {
+      ++stats.beyond_range;
+      const octomap::point3d new_end = origin + (point - origin).normalized() * static_cast<float>(max_range);
+      if (tree.computeRayKeys(origin, new_end, ray))
+        free_cells.insert(ray.begin(), ray.end());
+      else
+        ++stats.out_of_map;
+    }
+  }
+  for (const auto& k : free_cells)
+    if (occupied_cells.find(k) == occupied_cells.end())
+    {
+      tree.updateNode(k, false);
+      ++stats.free_keys;
+    }
+  for (const auto& k : occupied_cells)
+    tree.updateNode(k, true);
+  stats.occupied_keys = occupied_cells.size();
+  return stats;
+}
+
+}  // namespace orchard_mapping
