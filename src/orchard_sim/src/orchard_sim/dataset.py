@@ -60,7 +60,7 @@ from .lighting import lighting_for_day
 from .mesh import build_mesh
 from .orchard import generate_world, orchard_rectangle_uv, row_frame
 from .renderer import Renderer
-from .truth_io import tree_to_dict, write_truth
+from .truth_io import write_truth
 from .world import OWNER_VEGETATION
 from .world_config import SEASONS, WorldConfig
 
@@ -406,6 +406,7 @@ class Sample:
     rgb: np.ndarray                   # (H, W, 3) uint8 colour frame at full resolution
     labels: list                      # [(cx, cy, w, h)] normalised
     truth: dict                       # the per-image truth JSON
+    owner: np.ndarray = None          # (H, W) int32 View.owner of the colour frame (tree id >= 0)
     depth: np.ndarray = None          # (Hd, Wd) float32 noisy depth (m, 0 invalid), when RGB-D
     cloud: np.ndarray = None          # (Hd, Wd, 3) float32 depth-optical points, NaN invalid
     cloud_rgb: np.ndarray = None      # (Hd, Wd, 3) uint8
@@ -473,7 +474,7 @@ def render_sample(cfg, spec, want_rgbd=None):
         trees=records, n_labels=len(labels),
         units="m; boxes in colour-image pixel-edge coordinates [x_min, y_min, x_max, y_max] at full "
               "resolution; yolo = normalised (cx, cy, w, h), the same at any resize")
-    sample = Sample(spec=spec, rgb=view.rgb, labels=labels, truth=truth)
+    sample = Sample(spec=spec, rgb=view.rgb, labels=labels, truth=truth, owner=view.owner)
     if want_rgbd:
         _add_rgbd(cfg, ctx, cam, base, Tc, view, rng, sample)
     return sample
@@ -810,8 +811,3 @@ def parse_resolution(text):
     except ValueError:
         raise DatasetError("resolution %r: expected WIDTHxHEIGHT, e.g. 1280x720" % text)
     return w, h
-
-
-def tree_truth_index(world):
-    """{tree id: truth dict} of a world (for readers of the truth JSONs)."""
-    return {t.id: tree_to_dict(t) for t in world.trees}
