@@ -2,9 +2,25 @@
 <package format="3">
   <name>orchard_planner</name>
   <version>0.1.0</version>
-  <description>OMPL 3D path planning against the OctoMap (replaces the paper's MoveIt, section 4.4).</description>
+  <description>OMPL 3D path planning against the OctoMap (replaces the paper's MoveIt, section 4.4): a
+    ROS-free planner core (distance-map collision checks for a spherical drone, RRTConnect, RRT*,
+    Informed RRT*, BIT*), tour ordering of the data-collection waypoints, and planner_node serving
+    /plan_path.</description>
   <maintainer email="dev@orchardscout.invalid">OrchardScout developers</maintainer>
   <license>BSD-3-Clause</license>
+
   <buildtool_depend>catkin</buildtool_depend>
+
+  <depend>geometry_msgs</depend>
+  <depend>nav_msgs</depend>
   <depend>orchard_msgs</depend>
+  <depend>roscpp</depend>
+  <depend>octomap</depend>
+  <depend>ompl</depend>
+  <depend>dynamic_edt_3d</depend>
+
+  <test_depend>gtest</test_depend>
+  <test_depend>rostest</test_depend>
+  <test_depend>roslaunch</test_depend>
+  <test_depend>rospy</test_depend>
 </package>

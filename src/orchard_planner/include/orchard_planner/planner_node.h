@@ -1,0 +1,49 @@
+// The ROS wrapper of the planner (paper section 4.4, MoveIt replaced by OMPL): one class taking
+// (nh, private_nh) that converts messages and parameters and calls the core (planner.h).
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include <nav_msgs/Path.h>
+#include <ros/ros.h>
+
+#include <orchard_msgs/Octomap.h>
+#include <orchard_msgs/PlanPath.h>
+
+#include "orchard_planner/planner.h"
+
+namespace orchard_planner
+{
+/// The core's path as a nav_msgs/Path in `frame_id` (orientation = yaw about z).
+nav_msgs::Path toPathMsg(const std::vector<Pose>& path, const std::string& frame_id, const ros::Time& stamp);
+/// Position and yaw of a pose message (yaw of the orientation's heading; identity for a zero quaternion).
+Pose fromPoseMsg(const geometry_msgs::Pose& pose);
+
+class PlannerNode
+{
+public:
+  /// Throws std::runtime_error when the parameters are invalid or map_file cannot be loaded.
+  PlannerNode(ros::NodeHandle nh, ros::NodeHandle private_nh);
+
+private:
+  void mapCallback(const orchard_msgs::Octomap::ConstPtr& msg);
+  bool planPath(orchard_msgs::PlanPath::Request& req, orchard_msgs::PlanPath::Response& res);
+  /// Adopts the newest received map if it is due; false (and *why) when no map can be used.
+  bool updateMap(std::string* why);
+
+  ros::NodeHandle nh_, pnh_;
+  std::string frame_id_;
+  double min_rebuild_interval_ = 0.0;
+  std::unique_ptr<Planner> planner_;
+  std::unique_ptr<octomap::OcTree> pending_;  // map_file, not yet given to the planner
+  orchard_msgs::Octomap::ConstPtr pending_msg_;  // newest valid map message, read at the next request
+  ros::WallTime last_rebuild_;
+  bool has_map_ = false;
+  std::size_t maps_received_ = 0, maps_rejected_ = 0;
+  ros::Subscriber map_sub_;
+  ros::ServiceServer plan_srv_;
+  ros::Publisher path_pub_;
+};
+
+}  // namespace orchard_planner

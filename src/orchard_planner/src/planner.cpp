@@ -1,0 +1,637 @@
+#include "orchard_planner/planner.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include <ompl/base/MotionValidator.h>
+#include <ompl/base/ProblemDefinition.h>
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/base/StateValidityChecker.h>
+#include <ompl/base/objectives/PathLengthOptimizationObjective.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/geometric/PathSimplifier.h>
+#include <ompl/geometric/planners/informedtrees/BITstar.h>
+#include <ompl/geometric/planners/rrt/InformedRRTstar.h>
+#include <ompl/geometric/planners/rrt/RRTConnect.h>
+#include <ompl/geometric/planners/rrt/RRTstar.h>
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+namespace orchard_planner
+{
+const char* toString(PlanStatus status)
+{
+  switch (status)
+  {
+    case PlanStatus::SUCCESS:
+      return "SUCCESS";
+    case PlanStatus::INVALID_REQUEST:
+      return "INVALID_REQUEST";
+    case PlanStatus::NO_MAP:
+      return "NO_MAP";
+    case PlanStatus::START_OUT_OF_BOUNDS:
+      return "START_OUT_OF_BOUNDS";
+    case PlanStatus::GOAL_OUT_OF_BOUNDS:
+      return "GOAL_OUT_OF_BOUNDS";
+    case PlanStatus::START_IN_COLLISION:
+      return "START_IN_COLLISION";
+    case PlanStatus::GOAL_IN_COLLISION:
+      return "GOAL_IN_COLLISION";
+    case PlanStatus::NO_SOLUTION_IN_TIME:
+      return "NO_SOLUTION_IN_TIME";
+    case PlanStatus::PATH_INVALID:
+      return "PATH_INVALID";
+  }
+  return "UNKNOWN";
+}
+
+namespace
+{
+using Clock = std::chrono::steady_clock;
+
+double seconds(Clock::time_point since)
+{
+  return std::chrono::duration<double>(Clock::now() - since).count();
+}
+
+double distance(const Vec3& a, const Vec3& b)
+{
+  const double dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
+  return std::sqrt(dx * dx + dy * dy + dz * dz);
+}
+
+Vec3 lerp(const Vec3& a, const Vec3& b, double t)
+{
+  return Vec3{ a.x + t * (b.x - a.x), a.y + t * (b.y - a.y), a.z + t * (b.z - a.z) };
+}
+
+Vec3 position(const Pose& p)
+{
+  return Vec3{ p.x, p.y, p.z };
+}
+
+Vec3 position(const ob::State* s)
+{
+  const double* v = s->as<ob::RealVectorStateSpace::StateType>()->values;
+  return Vec3{ v[0], v[1], v[2] };
+}
+
+std::string point(const Vec3& p)
+{
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(2);
+  s << "(" << p.x << ", " << p.y << ", " << p.z << ")";
+  return s.str();
+}
+
+// pullTaut: pieces of 0.5 m, at most 4 rounds (measured on the orchard maps: most of the gain
+// comes in the first two).
+constexpr double kTautPiece = 0.5;
+constexpr int kTautRounds = 4;
+
+double wrapAngle(double a)
+{
+  return std::atan2(std::sin(a), std::cos(a));
+}
+
+/// Sphere-traced segment check shared by the motion validator and the direct connection.
+/// Returns true when every point of a -> b is free; else *last_valid (if given) gets the
+/// fraction of the segment known valid.
+class SegmentChecker
+{
+public:
+  SegmentChecker(const DistanceMap* map, double radius, double step) : map_(map), radius_(radius), step_(step) {}
+
+  bool check(const Vec3& a, const Vec3& b, double* last_valid = nullptr) const
+  {
+    const double length = distance(a, b);
+    if (length <= 0.0)
+    {
+      if (last_valid)
+        *last_valid = 0.0;
+      return map_->isFree(b, radius_);
+    }
+    double t = 0.0, known = 0.0;
+    while (t < length)
+    {
+      const Vec3 p = lerp(a, b, t / length);
+      const double certified = map_->clearance(p) - radius_;
+      double advance = step_;
+      if (certified >= step_)
+        advance = certified;  // the ball of this radius around p is free
+      else if (!map_->isFree(p, radius_))
+      {
+        if (last_valid)
+          *last_valid = known / length;
+        return false;
+      }
+      known = std::min(length, t + (certified > 0.0 ? certified : 0.0));
+      t += advance;
+    }
+    if (!map_->isFree(b, radius_))
+    {
+      if (last_valid)
+        *last_valid = known / length;
+      return false;
+    }
+    return true;
+  }
+
+private:
+  const DistanceMap* map_;
+  double radius_, step_;
+};
+
+class ValidityChecker : public ob::StateValidityChecker
+{
+public:
+  ValidityChecker(const ob::SpaceInformationPtr& si, const DistanceMap* map, double radius)
+    : ob::StateValidityChecker(si), map_(map), radius_(radius)
+  {
+    specs_.clearanceComputationType = ob::StateValidityCheckerSpecs::BOUNDED_APPROXIMATE;
+  }
+  bool isValid(const ob::State* state) const override
+  {
+    return si_->satisfiesBounds(state) && map_->isFree(position(state), radius_);
+  }
+  double clearance(const ob::State* state) const override
+  {
+    return map_->clearance(position(state)) - radius_;
+  }
+
+private:
+  const DistanceMap* map_;
+  double radius_;
+};
+
+class MotionValidator : public ob::MotionValidator
+{
+public:
+  MotionValidator(const ob::SpaceInformationPtr& si, const SegmentChecker& checker)
+    : ob::MotionValidator(si), checker_(checker)
+  {
+  }
+  bool checkMotion(const ob::State* s1, const ob::State* s2) const override
+  {
+    if (!si_->satisfiesBounds(s2))
+    {
+      ++invalid_;
+      return false;
+    }
+    const bool ok = checker_.check(position(s1), position(s2));
+    ok ? ++valid_ : ++invalid_;
+    return ok;
+  }
+  bool checkMotion(const ob::State* s1, const ob::State* s2, std::pair<ob::State*, double>& last_valid) const override
+  {
+    double fraction = 0.0;
+    bool ok = si_->satisfiesBounds(s2) && checker_.check(position(s1), position(s2), &fraction);
+    if (!si_->satisfiesBounds(s2))
+      fraction = 0.0;
+    if (!ok)
+    {
+      last_valid.second = fraction;
+      if (last_valid.first != nullptr)
+        si_->getStateSpace()->interpolate(s1, s2, fraction, last_valid.first);
+      ++invalid_;
+    }
+    else
+      ++valid_;
+    return ok;
+  }
+
+private:
+  SegmentChecker checker_;
+};
+
+/// Pulls a valid polyline taut: subdivide it into pieces of at most `piece`, then from each kept
+/// vertex go straight to the farthest following vertex in sight (greedy line of sight); repeat
+/// while it gets shorter (at most `rounds` times). Every kept segment is checked, so the result
+/// is valid when the input was; it never gets longer.
+std::vector<Vec3> pullTaut(const std::vector<Vec3>& input, const SegmentChecker& segment, double piece, int rounds)
+{
+  std::vector<Vec3> path = input;
+  auto length = [](const std::vector<Vec3>& v) {
+    double l = 0.0;
+    for (std::size_t i = 1; i < v.size(); ++i)
+      l += distance(v[i - 1], v[i]);
+    return l;
+  };
+  double best = length(path);
+  for (int round = 0; round < rounds && path.size() > 2; ++round)
+  {
+    std::vector<Vec3> fine = { path.front() };
+    for (std::size_t i = 1; i < path.size(); ++i)
+    {
+      const int n = std::max(1, static_cast<int>(std::ceil(distance(path[i - 1], path[i]) / piece)));
+      for (int k = 1; k <= n; ++k)
+        fine.push_back(lerp(path[i - 1], path[i], static_cast<double>(k) / n));
+    }
+    std::vector<Vec3> taut = { fine.front() };
+    std::size_t i = 0;
+    while (i + 1 < fine.size())
+    {
+      std::size_t j = i + 1;  // consecutive vertices of a valid path are in sight of each other
+      while (j + 1 < fine.size() && segment.check(fine[i], fine[j + 1]))
+        ++j;
+      taut.push_back(fine[j]);
+      i = j;
+    }
+    const double l = length(taut);
+    if (l > best - 1e-6)
+      break;
+    best = l;
+    path = taut;
+  }
+  return path;
+}
+
+ob::PlannerPtr allocatePlanner(const std::string& name, const ob::SpaceInformationPtr& si, double range)
+{
+  if (name == "RRTConnect")
+  {
+    auto p = std::make_shared<og::RRTConnect>(si);
+    if (range > 0.0)
+      p->setRange(range);
+    return p;
+  }
+  if (name == "RRTstar")
+  {
+    auto p = std::make_shared<og::RRTstar>(si);
+    if (range > 0.0)
+      p->setRange(range);
+    return p;
+  }
+  if (name == "InformedRRTstar")
+  {
+    auto p = std::make_shared<og::InformedRRTstar>(si);
+    if (range > 0.0)
+      p->setRange(range);
+    return p;
+  }
+  if (name == "BITstar")
+    return std::make_shared<og::BITstar>(si, "kBITstar");  // OMPL's default k-nearest BIT* (its name)
+  return nullptr;
+}
+}  // namespace
+
+struct Planner::Ompl
+{
+  std::shared_ptr<ob::RealVectorStateSpace> space;
+  ob::SpaceInformationPtr si;
+};
+
+Planner::Planner(const PlannerConfig& config)
+{
+  const std::string error = config.validate();
+  if (!error.empty())
+    throw std::invalid_argument(error);
+  config_ = config;
+}
+
+Planner::~Planner() = default;
+
+std::string Planner::setConfig(const PlannerConfig& config)
+{
+  const std::string error = config.validate();
+  if (!error.empty())
+    return error;
+  const bool rebuild_map = config.collisionRadius() != config_.collisionRadius() ||
+                           config.unknown_as_occupied != config_.unknown_as_occupied ||
+                           config.altitude_min != config_.altitude_min || config.altitude_max != config_.altitude_max ||
+                           config.bounds_margin != config_.bounds_margin ||
+                           config.max_distance_map_cells != config_.max_distance_map_cells ||
+                           config.motion_check_fraction != config_.motion_check_fraction;
+  config_ = config;
+  if (rebuild_map && map_)
+    return rebuild();
+  return "";
+}
+
+std::string Planner::setMap(const octomap::OcTree& tree)
+{
+  if (tree.size() == 0)
+    return "the map is empty";
+  map_.reset(new octomap::OcTree(tree));
+  return rebuild();
+}
+
+double Planner::checkStep() const
+{
+  return config_.motion_check_fraction * (distance_.ready() ? distance_.resolution() : 0.05);
+}
+
+std::string Planner::rebuild()
+{
+  ompl_.reset();
+  double x0, y0, z0, x1, y1, z1;
+  map_->getMetricMin(x0, y0, z0);
+  map_->getMetricMax(x1, y1, z1);
+  bounds_.min = Vec3{ x0 - config_.bounds_margin, y0 - config_.bounds_margin, config_.altitude_min };
+  bounds_.max = Vec3{ x1 + config_.bounds_margin, y1 + config_.bounds_margin, config_.altitude_max };
+  DistanceMapOptions options;
+  options.radius = config_.collisionRadius();
+  options.unknown_as_occupied = config_.unknown_as_occupied;
+  options.max_cells = config_.max_distance_map_cells;
+  const std::string error = distance_.build(*map_, bounds_, options);
+  if (!error.empty())
+    return error;
+
+  ompl_ = makeSpace(bounds_);
+  return "";
+}
+
+std::unique_ptr<Planner::Ompl> Planner::makeSpace(const Box3& box) const
+{
+  std::unique_ptr<Ompl> ompl(new Ompl);
+  ompl->space = std::make_shared<ob::RealVectorStateSpace>(3);
+  ob::RealVectorBounds b(3);
+  b.setLow(0, box.min.x), b.setHigh(0, box.max.x);
+  b.setLow(1, box.min.y), b.setHigh(1, box.max.y);
+  b.setLow(2, box.min.z), b.setHigh(2, box.max.z);
+  ompl->space->setBounds(b);
+  ompl->si = std::make_shared<ob::SpaceInformation>(ompl->space);
+  const double radius = config_.collisionRadius();
+  ompl->si->setStateValidityChecker(std::make_shared<ValidityChecker>(ompl->si, &distance_, radius));
+  ompl->si->setMotionValidator(
+      std::make_shared<MotionValidator>(ompl->si, SegmentChecker(&distance_, radius, checkStep())));
+  // Used by OMPL only for its own discretisations (e.g. the B-spline smoother's checks go through
+  // the motion validator above); keep it at the same step.
+  ompl->si->setStateValidityCheckingResolution(
+      std::min(1.0, checkStep() / std::max(ompl->space->getMaximumExtent(), 1e-9)));
+  ompl->si->setup();
+  return ompl;
+}
+
+bool Planner::isValid(const Vec3& p) const
+{
+  return distance_.ready() && bounds_.contains(p) && distance_.isFree(p, config_.collisionRadius());
+}
+
+bool Planner::checkPath(const std::vector<Pose>& path, std::string* why, double* min_clearance) const
+{
+  double lowest = std::numeric_limits<double>::infinity();
+  auto fail = [&](const Vec3& p, const char* what) {
+    if (why)
+    {
+      std::ostringstream s;
+      s << "path point " << point(p) << " " << what;
+      *why = s.str();
+    }
+    if (min_clearance)
+      *min_clearance = std::min(lowest, distance_.clearance(p));
+    return false;
+  };
+  if (path.empty())
+  {
+    if (why)
+      *why = "empty path";
+    return false;
+  }
+  const double step = checkStep(), radius = config_.collisionRadius();
+  for (std::size_t i = 0; i < path.size(); ++i)
+  {
+    const Vec3 a = position(path[i]);
+    const Vec3 b = position(path[i + 1 < path.size() ? i + 1 : i]);
+    const double length = distance(a, b);
+    const int n = std::max(1, static_cast<int>(std::ceil(length / step)));
+    for (int k = 0; k <= (i + 1 < path.size() ? n - 1 : 0); ++k)
+    {
+      const Vec3 p = lerp(a, b, static_cast<double>(k) / n);
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+        return fail(p, "is not finite");
+      if (!bounds_.contains(p))
+        return fail(p, "is outside the planning bounds");
+      if (!distance_.isFree(p, radius))
+        return fail(p, "is within the collision radius of an obstacle voxel");
+      // isFree proved the true distance > radius even where the distance map's bound is lower.
+      lowest = std::min(lowest, std::max(distance_.clearance(p), radius));
+    }
+  }
+  if (min_clearance)
+    *min_clearance = std::min(lowest, distance_.maxDistance());
+  return true;
+}
+
+double pathLength(const std::vector<Pose>& path)
+{
+  double length = 0.0;
+  for (std::size_t i = 1; i < path.size(); ++i)
+    length += distance(position(path[i - 1]), position(path[i]));
+  return length;
+}
+
+std::vector<Pose> interpolatePath(const std::vector<Vec3>& vertices, double step, double yaw_start, double yaw_goal)
+{
+  std::vector<Pose> out;
+  if (vertices.empty())
+    return out;
+  double total = 0.0;
+  for (std::size_t i = 1; i < vertices.size(); ++i)
+    total += distance(vertices[i - 1], vertices[i]);
+  const double turn = wrapAngle(yaw_goal - yaw_start);
+  auto yawAt = [&](double s) { return wrapAngle(yaw_start + (total > 0.0 ? s / total : 1.0) * turn); };
+  double travelled = 0.0;
+  out.push_back(Pose{ vertices[0].x, vertices[0].y, vertices[0].z, wrapAngle(yaw_start) });
+  for (std::size_t i = 1; i < vertices.size(); ++i)
+  {
+    const double length = distance(vertices[i - 1], vertices[i]);
+    const int n = std::max(1, static_cast<int>(std::ceil(length / step - 1e-9)));
+    for (int k = 1; k <= n; ++k)
+    {
+      const Vec3 p = lerp(vertices[i - 1], vertices[i], static_cast<double>(k) / n);
+      out.push_back(Pose{ p.x, p.y, p.z, yawAt(travelled + length * k / n) });
+    }
+    travelled += length;
+  }
+  out.back().yaw = wrapAngle(yaw_goal);
+  return out;
+}
+
+PlanResult Planner::plan(const Pose& start, const Pose& goal, const PlanOptions& options) const
+{
+  const Clock::time_point t0 = Clock::now();
+  PlanResult result;
+  auto finish = [&](PlanStatus status, const std::string& message) {
+    result.status = status;
+    result.message = message;
+    result.planning_time = seconds(t0);
+    if (status != PlanStatus::SUCCESS)
+    {
+      result.path.clear();
+      result.length = 0.0;
+    }
+    return result;
+  };
+  const std::string name = options.planner.empty() ? config_.planner : options.planner;
+  result.planner = name;
+  const std::vector<std::string>& names = plannerNames();
+  if (std::find(names.begin(), names.end(), name) == names.end())
+    return finish(PlanStatus::INVALID_REQUEST,
+                  "unknown planner '" + name + "' (RRTConnect, RRTstar, InformedRRTstar, BITstar)");
+  if (!std::isfinite(options.time_limit) || options.time_limit > 600.0)
+    return finish(PlanStatus::INVALID_REQUEST, "time limit must be finite and <= 600 s");
+  const double time_limit = options.time_limit > 0.0 ? options.time_limit : config_.time_limit;
+  if (!distance_.ready() || !ompl_)
+    return finish(PlanStatus::NO_MAP, "no map yet");
+  const Vec3 a = position(start), b = position(goal);
+  for (const double v : { start.x, start.y, start.z, start.yaw, goal.x, goal.y, goal.z, goal.yaw })
+    if (!std::isfinite(v))
+      return finish(PlanStatus::INVALID_REQUEST, "start and goal must be finite");
+
+  const double radius = config_.collisionRadius();
+  std::ostringstream box;
+  box.setf(std::ios::fixed);
+  box.precision(2);
+  box << "bounds x [" << bounds_.min.x << ", " << bounds_.max.x << "], y [" << bounds_.min.y << ", " << bounds_.max.y
+      << "], z [" << bounds_.min.z << ", " << bounds_.max.z << "] m";
+  std::ostringstream collision;
+  collision.setf(std::ios::fixed);
+  collision.precision(2);
+  collision << "an obstacle voxel" << (config_.unknown_as_occupied ? " (occupied or unknown)" : "")
+            << " lies within the collision radius " << radius << " m (drone " << config_.drone_radius
+            << " + margin " << config_.safety_margin << ")";
+  if (!bounds_.contains(a))
+    return finish(PlanStatus::START_OUT_OF_BOUNDS, "start " + point(a) + " outside the planning " + box.str());
+  if (!bounds_.contains(b))
+    return finish(PlanStatus::GOAL_OUT_OF_BOUNDS, "goal " + point(b) + " outside the planning " + box.str());
+  if (!distance_.isFree(a, radius))
+    return finish(PlanStatus::START_IN_COLLISION, "start " + point(a) + " in collision: " + collision.str());
+  if (!distance_.isFree(b, radius))
+    return finish(PlanStatus::GOAL_IN_COLLISION, "goal " + point(b) + " in collision: " + collision.str());
+
+  const SegmentChecker segment(&distance_, radius, checkStep());
+  std::vector<std::vector<Vec3>> candidates;  // best first
+  if (distance(a, b) < 1e-9 || (config_.try_direct && segment.check(a, b)))
+  {
+    candidates.push_back({ a, b });
+    result.planner = "direct";
+    result.raw_vertices = 2;
+  }
+  else
+  {
+    // RRTConnect's attempts alternate between a window around start and goal and the whole
+    // bounds: between long rows its two trees meet at the near or the far end of the rows about
+    // equally often, and the simplifier cannot move a path round to the other end.
+    std::unique_ptr<Ompl> local;
+    if (name == "RRTConnect" && config_.local_margin > 0.0)
+    {
+      Box3 window;
+      window.min = Vec3{ std::max(bounds_.min.x, std::min(a.x, b.x) - config_.local_margin),
+                         std::max(bounds_.min.y, std::min(a.y, b.y) - config_.local_margin), bounds_.min.z };
+      window.max = Vec3{ std::min(bounds_.max.x, std::max(a.x, b.x) + config_.local_margin),
+                         std::min(bounds_.max.y, std::max(a.y, b.y) + config_.local_margin), bounds_.max.z };
+      const double full = (bounds_.max.x - bounds_.min.x) * (bounds_.max.y - bounds_.min.y);
+      if ((window.max.x - window.min.x) * (window.max.y - window.min.y) < 0.8 * full)
+        local = makeSpace(window);
+    }
+    auto toVertices = [](const og::PathGeometric& path) {
+      std::vector<Vec3> v;
+      for (std::size_t i = 0; i < path.getStateCount(); ++i)
+        v.push_back(position(path.getState(i)));
+      return v;
+    };
+    auto polylineLength = [](const std::vector<Vec3>& v) {
+      double l = 0.0;
+      for (std::size_t i = 1; i < v.size(); ++i)
+        l += distance(v[i - 1], v[i]);
+      return l;
+    };
+    // RRTConnect stops at its first solution: several runs (each simplified) pick the best
+    // homotopy class. The optimising planners are anytime and get one run with all the time.
+    const int attempts = name == "RRTConnect" ? config_.attempts : 1;
+    const Clock::time_point deadline = t0 + std::chrono::duration_cast<Clock::duration>(
+                                                std::chrono::duration<double>(time_limit));
+    std::vector<std::vector<Vec3>> simplified, raw;
+    ob::PlannerStatus last_status = ob::PlannerStatus::TIMEOUT;
+    for (int attempt = 0; attempt < attempts; ++attempt)
+    {
+      const double remaining = std::chrono::duration<double>(deadline - Clock::now()).count();
+      if (attempt > 0 && remaining <= 0.0)
+        break;
+      const Ompl& space = (local && attempt % 2 == 0) ? *local : *ompl_;
+      const ob::SpaceInformationPtr& si = space.si;
+      ob::ScopedState<ob::RealVectorStateSpace> s(space.space), g(space.space);
+      s[0] = a.x, s[1] = a.y, s[2] = a.z;
+      g[0] = b.x, g[1] = b.y, g[2] = b.z;
+      auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+      pdef->setStartAndGoalStates(s, g);
+      auto objective = std::make_shared<ob::PathLengthOptimizationObjective>(si);
+      // Only the straight line itself would satisfy it: the optimising planners use all their time.
+      objective->setCostThreshold(ob::Cost(distance(a, b) * (1.0 + 1e-9)));
+      pdef->setOptimizationObjective(objective);
+      ob::PlannerPtr planner = allocatePlanner(name, si, config_.range);
+      planner->setProblemDefinition(pdef);
+      planner->setup();
+      const Clock::time_point solve_start = Clock::now();
+      last_status = planner->solve(ob::timedPlannerTerminationCondition(std::max(remaining, 1e-3)));
+      result.solve_time += seconds(solve_start);
+      if (last_status != ob::PlannerStatus::EXACT_SOLUTION || !pdef->hasExactSolution())
+        continue;
+      const og::PathGeometric path(*pdef->getSolutionPath()->as<og::PathGeometric>());
+      result.raw_vertices = std::max(result.raw_vertices, path.getStateCount());
+      raw.push_back(toVertices(path));
+      if (config_.simplify)
+      {
+        og::PathGeometric shorter(path);
+        og::PathSimplifier simplifier(si);
+        simplifier.simplify(shorter, config_.simplify_time);
+        std::vector<Vec3> v = toVertices(shorter);
+        if (v.size() >= 2 && distance(v.front(), a) < 1e-9 && distance(v.back(), b) < 1e-9)
+          simplified.push_back(pullTaut(v, segment, kTautPiece, kTautRounds));
+      }
+    }
+    if (raw.empty())
+    {
+      std::ostringstream m;
+      m.setf(std::ios::fixed);
+      m.precision(2);
+      m << "no solution found by " << name << " within " << time_limit << " s from " << point(a) << " to "
+        << point(b) << " (" << last_status.asString() << ")";
+      return finish(PlanStatus::NO_SOLUTION_IN_TIME, m.str());
+    }
+    // Shortest first; the simplified paths before the raw ones (kept as fallbacks should a
+    // simplified path fail the dense re-check).
+    auto shortestFirst = [&](std::vector<std::vector<Vec3>>& v) {
+      std::sort(v.begin(), v.end(), [&](const std::vector<Vec3>& p, const std::vector<Vec3>& q) {
+        return polylineLength(p) < polylineLength(q);
+      });
+    };
+    shortestFirst(simplified);
+    shortestFirst(raw);
+    candidates = simplified;
+    candidates.insert(candidates.end(), raw.begin(), raw.end());
+  }
+
+  std::string why;
+  for (const std::vector<Vec3>& vertices : candidates)
+  {
+    std::vector<Pose> path = interpolatePath(vertices, config_.interpolation_step, start.yaw, goal.yaw);
+    path.front() = Pose{ a.x, a.y, a.z, start.yaw };
+    path.back() = Pose{ b.x, b.y, b.z, goal.yaw };
+    double clearance = 0.0;
+    if (checkPath(path, &why, &clearance))
+    {
+      result.path = std::move(path);
+      result.length = pathLength(result.path);
+      result.min_clearance = clearance;
+      std::ostringstream s;
+      s.setf(std::ios::fixed);
+      s.precision(3);
+      s << "planned with " << result.planner << ": " << result.length << " m ("
+        << (distance(a, b) > 0.0 ? result.length / distance(a, b) : 1.0) << "x the straight line), "
+        << result.path.size() << " waypoints, min clearance " << clearance << " m";
+      return finish(PlanStatus::SUCCESS, s.str());
+    }
+  }
+  return finish(PlanStatus::PATH_INVALID, "solution refused by the dense re-check: " + why);
+}
+
+}  // namespace orchard_planner

@@ -1,0 +1,198 @@
+#include "orchard_planner/planner_node.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "orchard_planner/map_io.h"
+#include "orchard_planner/ros_params.h"
+
+namespace orchard_planner
+{
+nav_msgs::Path toPathMsg(const std::vector<Pose>& path, const std::string& frame_id, const ros::Time& stamp)
+{
+  nav_msgs::Path msg;
+  msg.header.frame_id = frame_id;
+  msg.header.stamp = stamp;
+  msg.poses.reserve(path.size());
+  for (const Pose& p : path)
+  {
+    geometry_msgs::PoseStamped ps;
+    ps.header = msg.header;
+    ps.pose.position.x = p.x;
+    ps.pose.position.y = p.y;
+    ps.pose.position.z = p.z;
+    ps.pose.orientation.z = std::sin(0.5 * p.yaw);
+    ps.pose.orientation.w = std::cos(0.5 * p.yaw);
+    msg.poses.push_back(ps);
+  }
+  return msg;
+}
+
+Pose fromPoseMsg(const geometry_msgs::Pose& pose)
+{
+  const geometry_msgs::Quaternion& q = pose.orientation;
+  Pose p;
+  p.x = pose.position.x;
+  p.y = pose.position.y;
+  p.z = pose.position.z;
+  p.yaw = std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
+  return p;
+}
+
+PlannerNode::PlannerNode(ros::NodeHandle nh, ros::NodeHandle private_nh) : nh_(nh), pnh_(private_nh)
+{
+  const PlannerConfig config = readPlannerConfig(pnh_);
+  const std::string error = config.validate();
+  if (!error.empty())
+  {
+    ROS_FATAL("[orchard_planner::PlannerNode] invalid parameter: %s", error.c_str());
+    throw std::runtime_error(error);
+  }
+  planner_.reset(new Planner(config));
+  pnh_.param<std::string>("frame_id", frame_id_, "map");
+  pnh_.param("min_rebuild_interval", min_rebuild_interval_, 0.0);
+  if (!std::isfinite(min_rebuild_interval_) || min_rebuild_interval_ < 0.0)
+  {
+    ROS_FATAL("[orchard_planner::PlannerNode] min_rebuild_interval = %g: must be >= 0 s", min_rebuild_interval_);
+    throw std::runtime_error("invalid min_rebuild_interval");
+  }
+  std::string map_file;
+  pnh_.param<std::string>("map_file", map_file, "");
+  if (!map_file.empty())
+  {
+    std::string why;
+    pending_ = loadMapFile(map_file, &why);
+    if (!pending_)
+    {
+      ROS_FATAL("[orchard_planner::PlannerNode] cannot load map_file '%s': %s", map_file.c_str(), why.c_str());
+      throw std::runtime_error(why);
+    }
+    if (!updateMap(&why))
+    {
+      ROS_FATAL("[orchard_planner::PlannerNode] map_file '%s' unusable: %s", map_file.c_str(), why.c_str());
+      throw std::runtime_error(why);
+    }
+  }
+
+  path_pub_ = nh_.advertise<nav_msgs::Path>("planned_path", 1, true);
+  map_sub_ = nh_.subscribe("octomap_binary", 1, &PlannerNode::mapCallback, this);
+  plan_srv_ = nh_.advertiseService("plan_path", &PlannerNode::planPath, this);
+  ROS_INFO("[orchard_planner::PlannerNode] %s; frame_id %s, min_rebuild_interval %.1f s, map %s, map topic %s, "
+           "service %s",
+           planner_->config().describe().c_str(), frame_id_.c_str(), min_rebuild_interval_,
+           map_file.empty() ? "(from topic)" : map_file.c_str(), map_sub_.getTopic().c_str(),
+           plan_srv_.getService().c_str());
+}
+
+void PlannerNode::mapCallback(const orchard_msgs::Octomap::ConstPtr& msg)
+{
+  if (!msg->header.frame_id.empty() && msg->header.frame_id != frame_id_)
+  {
+    ++maps_rejected_;
+    ROS_WARN_THROTTLE(5.0, "[orchard_planner::PlannerNode::mapCallback] ignoring a map in frame '%s' (expected '%s')",
+                      msg->header.frame_id.c_str(), frame_id_.c_str());
+    return;
+  }
+  // Only the structure is checked here (fast); the tree is built at the next request, so a
+  // mapping node publishing every second costs nothing until a path is asked for.
+  const std::string why = checkOctomapMessage(msg->binary, msg->id, msg->resolution, msg->data);
+  if (!why.empty())
+  {
+    ++maps_rejected_;
+    ROS_WARN_THROTTLE(5.0, "[orchard_planner::PlannerNode::mapCallback] ignoring a malformed map (%zu rejected so far): %s",
+                      maps_rejected_, why.c_str());
+    return;
+  }
+  ++maps_received_;
+  pending_msg_ = msg;
+  ROS_DEBUG_THROTTLE(5.0, "[orchard_planner::PlannerNode::mapCallback] %zu maps received", maps_received_);
+}
+
+bool PlannerNode::updateMap(std::string* why)
+{
+  const bool due = !has_map_ || (ros::WallTime::now() - last_rebuild_).toSec() >= min_rebuild_interval_;
+  if (pending_msg_ && due)
+  {
+    std::string error;
+    pending_ = octreeFromMessage(pending_msg_->binary, pending_msg_->id, pending_msg_->resolution, pending_msg_->data,
+                                 &error);
+    pending_msg_.reset();
+    if (!pending_)
+      ROS_WARN("[orchard_planner::PlannerNode::updateMap] map message unreadable: %s", error.c_str());
+  }
+  if (pending_ && due)
+  {
+    const std::string error = planner_->setMap(*pending_);
+    const std::size_t nodes = pending_->size();
+    pending_.reset();
+    last_rebuild_ = ros::WallTime::now();
+    if (!error.empty())
+    {
+      ROS_WARN("[orchard_planner::PlannerNode::updateMap] map rejected: %s", error.c_str());
+      if (!has_map_)
+      {
+        *why = "the map is unusable: " + error;
+        return false;
+      }
+      // keep the previous, usable map
+    }
+    else
+    {
+      has_map_ = true;
+      const Box3& b = planner_->bounds();
+      const DistanceMap& d = planner_->distanceMap();
+      ROS_INFO("[orchard_planner::PlannerNode::updateMap] new map: %zu nodes, bounds x [%.2f, %.2f] y [%.2f, %.2f] "
+               "z [%.2f, %.2f] m, distance map %zu cells at %.3f m (coarsening %d) in %.2f s",
+               nodes, b.min.x, b.max.x, b.min.y, b.max.y, b.min.z, b.max.z, d.cells(), d.resolution(), d.coarsening(),
+               d.buildSeconds());
+    }
+  }
+  if (!has_map_)
+  {
+    *why = "no map received yet on " + (map_sub_ ? map_sub_.getTopic() : std::string("octomap_binary"));
+    return false;
+  }
+  return true;
+}
+
+bool PlannerNode::planPath(orchard_msgs::PlanPath::Request& req, orchard_msgs::PlanPath::Response& res)
+{
+  res.success = false;
+  res.length = 0.0;
+  res.planning_time = 0.0;
+  res.path.header.frame_id = frame_id_;
+  res.path.header.stamp = ros::Time::now();
+  for (const std::string* frame : { &req.start.header.frame_id, &req.goal.header.frame_id })
+    if (!frame->empty() && *frame != frame_id_)
+    {
+      res.message = "INVALID_REQUEST: start and goal must be in frame '" + frame_id_ + "', not '" + *frame + "'";
+      ROS_WARN("[orchard_planner::PlannerNode::planPath] %s", res.message.c_str());
+      return true;
+    }
+  std::string why;
+  if (!updateMap(&why))
+  {
+    res.message = std::string("NO_MAP: ") + why;
+    ROS_WARN("[orchard_planner::PlannerNode::planPath] %s", res.message.c_str());
+    return true;
+  }
+  PlanOptions options;
+  options.planner = req.planner;
+  options.time_limit = req.time_limit;
+  const PlanResult result = planner_->plan(fromPoseMsg(req.start.pose), fromPoseMsg(req.goal.pose), options);
+  res.success = result.ok();
+  res.message = std::string(toString(result.status)) + ": " + result.message;
+  res.length = result.length;
+  res.planning_time = result.planning_time;
+  if (result.ok())
+  {
+    res.path = toPathMsg(result.path, frame_id_, ros::Time::now());
+    path_pub_.publish(res.path);
+    ROS_INFO("[orchard_planner::PlannerNode::planPath] %s (%.3f s)", res.message.c_str(), res.planning_time);
+  }
+  else
+    ROS_WARN("[orchard_planner::PlannerNode::planPath] %s (%.3f s)", res.message.c_str(), res.planning_time);
+  return true;
+}
+
+}  // namespace orchard_planner

@@ -1,0 +1,25 @@
+// planner_node: serves /plan_path on the OctoMap from /octomap_binary or a map file (README.md).
+#include <exception>
+
+#include <ompl/util/Console.h>
+#include <ros/ros.h>
+
+#include "orchard_planner/planner_node.h"
+
+int main(int argc, char** argv)
+{
+  ros::init(argc, argv, "planner_node");
+  ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+  ros::NodeHandle nh, private_nh("~");
+  try
+  {
+    orchard_planner::PlannerNode node(nh, private_nh);
+    ros::spin();
+  }
+  catch (const std::exception& e)
+  {
+    ROS_FATAL("[orchard_planner::planner_node] %s", e.what());
+    return 1;
+  }
+  return 0;
+}

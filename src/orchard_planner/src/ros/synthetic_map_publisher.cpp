@@ -1,0 +1,60 @@
+// synthetic_map_publisher: publishes a synthetic orchard OctoMap (synthetic_map.h) latched on
+// octomap_binary, and optionally writes it to a .bt file. For the rostest, demos and rviz
+// without the simulator.
+#include <string>
+
+#include <ros/ros.h>
+
+#include <orchard_msgs/Octomap.h>
+
+#include "orchard_planner/map_io.h"
+#include "orchard_planner/synthetic_map.h"
+
+int main(int argc, char** argv)
+{
+  ros::init(argc, argv, "synthetic_map_publisher");
+  ros::NodeHandle nh, pnh("~");
+  orchard_planner::OrchardSpec spec;
+  int seed = static_cast<int>(spec.seed);
+  std::string frame_id, output_file;
+  pnh.param("rows", spec.rows, spec.rows);
+  pnh.param("trees_per_row", spec.trees_per_row, spec.trees_per_row);
+  pnh.param("row_spacing", spec.row_spacing, spec.row_spacing);
+  pnh.param("tree_spacing", spec.tree_spacing, spec.tree_spacing);
+  pnh.param("row_angle", spec.row_angle_deg, spec.row_angle_deg);
+  pnh.param("height_min", spec.height_min, spec.height_min);
+  pnh.param("height_max", spec.height_max, spec.height_max);
+  pnh.param("resolution", spec.resolution, spec.resolution);
+  pnh.param("seed", seed, seed);
+  pnh.param<std::string>("frame_id", frame_id, "map");
+  pnh.param<std::string>("output_file", output_file, "");
+  spec.seed = static_cast<std::uint32_t>(seed);
+  if (spec.rows < 1 || spec.trees_per_row < 1 || !(spec.resolution > 0.0) || !(spec.row_spacing > 0.0) ||
+      !(spec.tree_spacing > 0.0) || !(spec.height_max >= spec.height_min) || !(spec.height_min > spec.crown_base))
+  {
+    ROS_FATAL("[orchard_planner::synthetic_map_publisher] rows, trees_per_row >= 1, spacings and resolution > 0, "
+              "height_max >= height_min > %.2f m required",
+              spec.crown_base);
+    return 1;
+  }
+  const orchard_planner::Orchard orchard = orchard_planner::makeOrchard(spec);
+  if (!output_file.empty() && !orchard.tree->writeBinaryConst(output_file))
+  {
+    ROS_FATAL("[orchard_planner::synthetic_map_publisher] cannot write '%s'", output_file.c_str());
+    return 1;
+  }
+  ros::Publisher pub = nh.advertise<orchard_msgs::Octomap>("octomap_binary", 1, true);
+  orchard_msgs::Octomap msg;
+  msg.header.frame_id = frame_id;
+  msg.header.stamp = ros::Time::now();
+  msg.binary = true;
+  msg.id = "OcTree";
+  msg.resolution = spec.resolution;
+  orchard_planner::octreeToBinaryData(*orchard.tree, &msg.data);
+  pub.publish(msg);
+  ROS_INFO("[orchard_planner::synthetic_map_publisher] %d x %d trees, %zu nodes at %.3f m on %s%s%s", spec.rows,
+           spec.trees_per_row, orchard.tree->size(), spec.resolution, pub.getTopic().c_str(),
+           output_file.empty() ? "" : ", written to ", output_file.c_str());
+  ros::spin();
+  return 0;
+}
