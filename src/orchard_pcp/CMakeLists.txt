@@ -32,6 +32,8 @@ add_definitions(${PCL_DEFINITIONS})
 # ROS-free core: configuration, the stages (PCL and grid implementations), the pipeline.
 add_library(orchard_pcp
   src/lib/config.cpp src/lib/pipeline.cpp src/lib/stages_pcl.cpp src/lib/stages_fast.cpp)
+
+
 target_link_libraries(orchard_pcp ${PCL_COMMON_LIBRARIES} ${PCL_FILTERS_LIBRARIES} ${PCL_SEARCH_LIBRARIES}
   ${PCL_KDTREE_LIBRARIES} ${PCL_SAMPLE_CONSENSUS_LIBRARIES} ${PCL_SEGMENTATION_LIBRARIES}
   ${PCL_SURFACE_LIBRARIES} ${YAML_LIBRARY})
@@ -40,5 +42,46 @@ target_link_libraries(orchard_pcp ${PCL_COMMON_LIBRARIES} ${PCL_FILTERS_LIBRARIE
 add_library(orchard_pcp_io src/lib/cloud_io.cpp)
 target_link_libraries(orchard_pcp_io orchard_pcp ${PCL_IO_LIBRARIES})
 
+# ROS side without a node handle: message validation and conversions, parameter reading.
+add_library(orchard_pcp_ros src/ros/conversions.cpp src/ros/ros_params.cpp)
+target_link_libraries(orchard_pcp_ros orchard_pcp ${catkin_LIBRARIES})
+add_dependencies(orchard_pcp_ros ${catkin_EXPORTED_TARGETS})
+
+# The nodelet (plugin orchard_pcp/PcpNodelet; run alone with `nodelet standalone`).
+add_library(orchard_pcp_nodelet src/ros/pcp_nodelet.cpp)
+target_link_libraries(orchard_pcp_nodelet orchard_pcp_ros orchard_pcp ${catkin_LIBRARIES})
+add_dependencies(orchard_pcp_nodelet ${catkin_EXPORTED_TARGETS})
+
 add_executable(pcp_cli src/tools/pcp_cli.cpp)
 target_link_libraries(pcp_cli orchard_pcp_io orchard_pcp)
+
+# `make bench` runs every devel/lib/*/bench_* executable.
+add_executable(bench_pcp src/tools/bench_pcp.cpp)
+target_link_libraries(bench_pcp orchard_pcp_io orchard_pcp_ros orchard_pcp ${catkin_LIBRARIES})
+target_compile_definitions(bench_pcp PRIVATE
+  ORCHARD_PCP_PYTHON="${PYTHON_EXECUTABLE}"
+  ORCHARD_PCP_RENDER_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/render_frames")
+
+catkin_install_python(PROGRAMS scripts/evaluate scripts/render_frames
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+install(TARGETS orchard_pcp orchard_pcp_io orchard_pcp_ros orchard_pcp_nodelet
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+install(TARGETS pcp_cli bench_pcp RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  # One gtest binary for the core (stages, pipeline, configuration), one for the ROS converters
+  # and the fuzz test (no master needed for either).
+  catkin_add_gtest(test_pcp_core test/gtest/main.cpp test/gtest/test_stages.cpp test/gtest/test_pipeline.cpp
+    test/gtest/test_config.cpp)
+  target_link_libraries(test_pcp_core orchard_pcp)
+  catkin_add_gtest(test_pcp_ros test/gtest/main.cpp test/gtest/test_conversions.cpp test/gtest/test_fuzz.cpp)
+  target_link_libraries(test_pcp_ros orchard_pcp_ros orchard_pcp ${catkin_LIBRARIES})
+  target_compile_definitions(test_pcp_core PRIVATE ORCHARD_PCP_CONFIG="${PROJECT_SOURCE_DIR}/config/pcp.yaml"
+    ORCHARD_PCP_FAST_CONFIG="${PROJECT_SOURCE_DIR}/config/pcp_fast.yaml")
+endif()

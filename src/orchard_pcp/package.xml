@@ -19,7 +19,7 @@
   <depend>orchard_msgs</depend>
   <depend>libpcl-all-dev</depend>
   <depend>eigen</depend>
-  <depend>yaml</depend>
+  <!-- libyaml (C, Debian libyaml-dev, in scripts/debian-packages.txt) reads config/pcp.yaml in the core. -->
   <exec_depend>rospy</exec_depend>
   <exec_depend>rosbag</exec_depend>
   <exec_depend>orchard_sim</exec_depend>

@@ -25,12 +25,13 @@ class ConfigError : public std::runtime_error {
 };
 
 // Stage order. kPaper: NaN removal, voxel grid, ROI crop, ... exactly as figure 6.
-// kCropFirst: NaN removal and the ROI crop in one pass, then the voxel grid (same voxel
-// boundaries, so the same centroids for every voxel away from the ROI boundary).
+// kCropFirst: NaN removal and the ROI crop (grown by two voxel diagonals) in one pass, then the
+// voxel grid and the exact crop: the same voxels and centroids as kPaper, from ~3x fewer points.
 enum class Order { kPaper, kCropFirst };
-// Which implementation computes a stage. kPcl: the PCL class the paper used. kGrid: this
-// package's grid / organized implementation (see stages_fast.h for what each guarantees).
-enum class Impl { kPcl, kGrid };
+// Which implementation computes a stage. kPcl: the PCL class the paper used. kFast: this
+// package's implementation (stages.h says for each what it guarantees: the same voxels, the
+// same outlier statistic, a cheaper MLS, RANSAC scored on a subsample).
+enum class Impl { kPcl, kFast };
 // Neighbour search of PCL's Euclidean clustering: PCL's default k-d tree returns sorted
 // neighbours; unsorted gives the same clusters faster; grid is a union-find over a 3D grid
 // (exactly the same clusters, the connected components of the tolerance graph).
@@ -44,7 +45,7 @@ enum class HeightReference { kOffset, kPlane, kLocal };
 
 struct VoxelConfig {
   bool enabled = true;
-  double leaf_size = 0.01;         // m; the paper gives no value (sec. 6)
+  double leaf_size = 0.02;         // m; the paper gives no value (chosen on a tuning world, README)
   Impl impl = Impl::kPcl;
 };
 
@@ -52,7 +53,7 @@ struct RoiConfig {
   RoiShape shape = RoiShape::kFrustum;
   // Frustum around the optical axis (sec. 6: "the ROI is placed around the center").
   double half_angle_x_deg = 25.0;  // left/right of the optical axis
-  double half_angle_y_deg = 28.0;  // above/below (the D435i's depth stream spans +-29 deg)
+  double half_angle_y_deg = 26.0;  // above/below; inside the D435i depth stream's +-29 deg
   double z_min = 0.2;              // m along the optical axis
   double z_max = 3.5;              // m; beyond the D435i's 3 m range: no boundary there
   // Box (shape: box), optical frame, m.
@@ -70,7 +71,7 @@ struct OutlierConfig {
 
 struct MlsConfig {
   bool enabled = true;
-  double search_radius = 0.03;     // m; the paper gives no value
+  double search_radius = 0.05;     // m; the paper gives no value (2.5 leaf sizes)
   int polynomial_order = 2;        // PCL's default
   Impl impl = Impl::kPcl;
 };
@@ -81,6 +82,7 @@ struct GroundConfig {
   int max_iterations = 1000;
   double probability = 0.99;
   int min_inliers = 100;           // fewer: no ground plane, nothing removed
+  Impl impl = Impl::kPcl;
 };
 
 struct ClusterConfig {

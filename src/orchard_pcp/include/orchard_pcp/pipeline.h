@@ -14,6 +14,7 @@
 #include <pcl/point_types.h>
 
 #include <Eigen/Core>
+#include <cmath>
 #include <map>
 #include <string>
 #include <vector>
@@ -38,7 +39,8 @@ const char* statusName(ClusterStatus s);
 
 struct StageTiming {
   std::string name;     // nan, voxel, roi, outliers, mls, ground, clustering, checks
-  double ms = 0.0;
+  double ms = 0.0;          // wall time
+  double cpu_ms = 0.0;      // CPU time of the calling thread (robust on a shared machine)
   std::size_t points = 0;   // points after the stage (clusters for clustering)
 };
 
@@ -63,7 +65,8 @@ struct TreeCluster {
 
 struct Result {
   std::vector<StageTiming> stages;
-  double total_ms = 0.0;
+  double total_ms = 0.0;        // wall
+  double total_cpu_ms = 0.0;    // thread CPU time
   std::size_t input_points = 0;
   bool ground_found = false;
   Eigen::Vector4f ground_plane = Eigen::Vector4f::Zero();  // a x + b y + c z + d = 0, normal up
@@ -95,8 +98,20 @@ class Pipeline {
 // its distance to the boundary is the smallest n.p + d (unit normals).
 struct Roi {
   std::vector<Eigen::Vector4f> planes;
-  bool contains(const Point& p) const;
+  // Frustum: |x| <= z tan_x + off_x, |y| <= z tan_y + off_y, z_min <= z <= z_max (the same set as
+  // the planes, tested with fewer operations; off_* are 0 unless grown).
+  bool frustum = false;
+  float tan_x = 0.0f, tan_y = 0.0f, off_x = 0.0f, off_y = 0.0f, z_min = 0.0f, z_max = 0.0f;
+  bool contains(const Point& p) const {
+    if (frustum)
+      return p.z >= z_min && p.z <= z_max && std::fabs(p.x) <= p.z * tan_x + off_x &&
+             std::fabs(p.y) <= p.z * tan_y + off_y;
+    return containsPlanes(p);
+  }
+  bool containsPlanes(const Point& p) const;
   float boundaryDistance(const Eigen::Vector3f& p) const;
+  // Every plane moved outwards by `margin` (m).
+  Roi grown(float margin) const;
 };
 Roi makeRoi(const RoiConfig& config);
 

@@ -15,7 +15,11 @@ namespace stages {
 using Clusters = std::vector<std::vector<int>>;
 
 // --- NaN removal and ROI (sec. 6) ---------------------------------------------------------
-// Points with a non-finite coordinate dropped; the output is unorganized (height 1).
+// Largest |coordinate| of a valid point (m): anything farther is corrupt data.
+constexpr float kMaxCoordinate = 1.0e4f;
+// Finite and within kMaxCoordinate.
+bool validPoint(const Point& p);
+// Points with a non-finite (or beyond kMaxCoordinate) coordinate dropped; unorganized output.
 void removeNaN(const Cloud& in, Cloud& out);
 // Points inside the ROI.
 void cropRoi(const Cloud& in, const Roi& roi, Cloud& out);
@@ -32,15 +36,18 @@ void voxelGrid(const Cloud& in, double leaf, Cloud& out);
 // pcl::StatisticalOutlierRemoval with a k-d tree: mean distance to the k nearest neighbours,
 // removed when above (mean + mul * std) of all those mean distances.
 void outliersPcl(const Cloud::ConstPtr& in, int k, double stddev_mul, Cloud& out);
-// The same statistic with exact k nearest neighbours found in a voxel hash.
-void outliersGrid(const Cloud& in, int k, double stddev_mul, Cloud& out);
+// The same statistic with exact k nearest neighbours found in a voxel hash. spacing: the
+// typical point spacing (the voxel leaf), a hint for the hash's cell size (0: estimated).
+void outliersGrid(const Cloud& in, int k, double stddev_mul, Cloud& out, double spacing = 0.0);
 // Mean distance to the k nearest neighbours of every point (exact), as both use it.
-void meanKnnDistances(const Cloud& in, int k, std::vector<float>& mean_distance);
+void meanKnnDistances(const Cloud& in, int k, std::vector<float>& mean_distance, double spacing = 0.0);
 
 // --- moving least squares (sec. 6) ---------------------------------------------------------
 void mlsPcl(const Cloud::ConstPtr& in, double radius, int order, Cloud& out);
-// Cheaper MLS: each point projected on the plane fitted (Gaussian weights, as PCL's MLS) to the
-// points of the voxel-hash cells around it (order 0 and 1: a plane).
+// pcl::MovingLeastSquares' computation (order 0 and 1: the query projected on the plane of its
+// neighbours' centroid and covariance; order 2: plus the Gaussian-weighted quadratic fit,
+// SIMPLE projection; points with fewer than 3 neighbours dropped), neighbours within the radius
+// found in a voxel hash instead of a k-d tree, vectorized. Orders 0..2.
 void mlsGrid(const Cloud& in, double radius, int order, Cloud& out);
 
 // --- RANSAC ground plane (sec. 6) ----------------------------------------------------------
@@ -48,6 +55,11 @@ void mlsGrid(const Cloud& in, double radius, int order, Cloud& out);
 // that normal . up > 0.
 bool groundPlane(const Cloud::ConstPtr& in, const GroundConfig& config, const Eigen::Vector3f& up,
                  Eigen::Vector4f& plane, std::vector<int>& inliers);
+// The same RANSAC: PCL's plane model draws the samples with its seeded generator and computes
+// the hypotheses (the same ones, in the same order), PCL's refinement; only the inlier count of
+// each hypothesis is this package's (vectorized), so the same plane and inliers come out.
+bool groundPlaneFast(const Cloud::ConstPtr& in, const GroundConfig& config, const Eigen::Vector3f& up,
+                     Eigen::Vector4f& plane, std::vector<int>& inliers);
 // in minus the points at `remove` (sorted ascending) -> out; the removed ones -> removed.
 void splitByIndices(const Cloud& in, const std::vector<int>& remove, Cloud& out, Cloud& removed);
 

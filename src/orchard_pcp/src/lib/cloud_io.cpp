@@ -119,10 +119,12 @@ std::string resultToJson(const Result& r, const std::string& source, const JsonO
   std::ostringstream os;
   os << "{" << nl << in1 << "\"source\": \"" << jsonEscape(source) << "\"," << (nl.empty() ? " " : nl);
   os << in1 << "\"input_points\": " << r.input_points << ", \"total_ms\": " << num(r.total_ms, 3)
+     << ", \"total_cpu_ms\": " << num(r.total_cpu_ms, 3)
      << ", \"accepted\": " << r.accepted() << "," << (nl.empty() ? " " : nl);
   os << in1 << "\"stages\": [";
   for (std::size_t i = 0; i < r.stages.size(); ++i)
     os << (i ? ", " : "") << "{\"name\": \"" << r.stages[i].name << "\", \"ms\": " << num(r.stages[i].ms, 3)
+       << ", \"cpu_ms\": " << num(r.stages[i].cpu_ms, 3)
        << ", \"points\": " << r.stages[i].points << "}";
   os << "]," << (nl.empty() ? " " : nl);
   os << in1 << "\"ground\": {\"found\": " << (r.ground_found ? "true" : "false")

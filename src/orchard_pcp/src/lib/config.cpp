@@ -148,17 +148,18 @@ Entry choiceEntry(const std::string& name, E& (*ref)(Config&), std::vector<std::
 
 const std::vector<Entry>& table() {
   static const std::vector<Entry> entries = [] {
-    const std::vector<std::pair<std::string, Impl>> impls = {{"pcl", Impl::kPcl}, {"grid", Impl::kGrid}};
+    const std::vector<std::pair<std::string, Impl>> impls = {{"pcl", Impl::kPcl}, {"fast", Impl::kFast}};
     std::vector<Entry> t;
     t.push_back(choiceEntry<Order>("order", REF(Order, order),
                                    {{"paper", Order::kPaper}, {"crop_first", Order::kCropFirst}},
                                    "stage order: paper = fig. 6 (NaN, voxel, ROI, ...); crop_first = NaN "
-                                   "removal and ROI crop in one pass before the voxel grid"));
+                                   "removal and ROI crop (grown by two voxel diagonals) in one pass, then the voxel "
+                                   "grid and the exact crop: the same voxels"));
     t.push_back(boolEntry("voxel/enabled", REF(bool, voxel.enabled), "voxel-grid downsampling (sec. 6)"));
     t.push_back(doubleEntry("voxel/leaf_size", REF(double, voxel.leaf_size), closed(0.001, 0.5),
                             "m, voxel edge (sec. 6 gives no value)"));
     t.push_back(choiceEntry<Impl>("voxel/impl", REF(Impl, voxel.impl), impls,
-                                  "pcl = pcl::VoxelGrid; grid = radix-sorted voxel keys, same centroids"));
+                                  "pcl = pcl::VoxelGrid; fast = radix-sorted voxel keys, same voxels and centroids"));
     t.push_back(choiceEntry<RoiShape>("roi/shape", REF(RoiShape, roi.shape),
                                       {{"frustum", RoiShape::kFrustum}, {"box", RoiShape::kBox}},
                                       "ROI around the image centre (sec. 6): frustum (angles) or box (m)"));
@@ -179,16 +180,16 @@ const std::vector<Entry>& table() {
     t.push_back(doubleEntry("outliers/stddev_mul", REF(double, outliers.stddev_mul), closed(0.0, 100.0),
                             "std devs above the mean distance (sec. 6: 1)"));
     t.push_back(choiceEntry<Impl>("outliers/impl", REF(Impl, outliers.impl), impls,
-                                  "pcl = pcl::StatisticalOutlierRemoval (k-d tree); grid = exact k nearest "
-                                  "neighbours from a voxel hash"));
+                                  "pcl = pcl::StatisticalOutlierRemoval (k-d tree); fast = exact k nearest "
+                                  "neighbours from a voxel hash, same statistic"));
     t.push_back(boolEntry("mls/enabled", REF(bool, mls.enabled), "moving least squares resampling (sec. 6)"));
     t.push_back(doubleEntry("mls/search_radius", REF(double, mls.search_radius), leftOpen(0.0, 1.0),
                             "m, MLS neighbourhood (sec. 6 gives no value)"));
     t.push_back(intEntry("mls/polynomial_order", REF(int, mls.polynomial_order), closed(0, 3),
-                         "MLS polynomial (0 = plane only); grid impl: 0 or 1"));
+                         "MLS polynomial (0, 1: the plane only, as PCL); impl fast: up to 2"));
     t.push_back(choiceEntry<Impl>("mls/impl", REF(Impl, mls.impl), impls,
-                                  "pcl = pcl::MovingLeastSquares; grid = projection on the local plane from "
-                                  "a voxel hash (cheaper)"));
+                                  "pcl = pcl::MovingLeastSquares; fast = the same projection (plane, quadratic "
+                                  "fit, weights) with neighbours from a voxel hash"));
     t.push_back(boolEntry("ground/enabled", REF(bool, ground.enabled), "RANSAC removal of the largest plane (sec. 6)"));
     t.push_back(doubleEntry("ground/distance_threshold", REF(double, ground.distance_threshold), leftOpen(0.0, 1.0),
                             "m, RANSAC inlier distance (sec. 6 gives no value)"));
@@ -198,6 +199,9 @@ const std::vector<Entry>& table() {
                             "RANSAC probability of a good sample"));
     t.push_back(intEntry("ground/min_inliers", REF(int, ground.min_inliers), closed(0, 1000000000),
                          "a plane with fewer inliers is not removed"));
+    t.push_back(choiceEntry<Impl>("ground/impl", REF(Impl, ground.impl), impls,
+                                  "pcl = pcl::SACSegmentation; fast = the same RANSAC (PCL's samples, "
+                                  "hypotheses and refit) with a vectorized inlier count"));
     t.push_back(doubleEntry("cluster/tolerance", REF(double, cluster.tolerance), leftOpen(0.0, 2.0),
                             "m, Euclidean cluster tolerance (sec. 6: 0.1)"));
     t.push_back(choiceEntry<ClusterSearch>(
@@ -260,10 +264,10 @@ const Entry& find(const std::string& name) {
 Config Config::fast() {
   Config c;
   c.order = Order::kCropFirst;
-  c.voxel.impl = Impl::kGrid;
-  c.outliers.impl = Impl::kGrid;
-  c.mls.impl = Impl::kGrid;
-  c.mls.polynomial_order = 1;
+  c.voxel.impl = Impl::kFast;
+  c.outliers.impl = Impl::kFast;
+  c.mls.impl = Impl::kFast;
+  c.ground.impl = Impl::kFast;
   c.cluster.search = ClusterSearch::kGrid;
   return c;
 }
@@ -285,11 +289,11 @@ void validate(const Config& c) {
   if (c.roi.box_z_min >= c.roi.box_z_max)
     throw ConfigError("roi/box_z_max",
                       fmt(c.roi.box_z_max) + " must be greater than roi/box_z_min " + fmt(c.roi.box_z_min));
-  if (c.mls.impl == Impl::kGrid && c.mls.polynomial_order > 1)
+  if (c.mls.impl == Impl::kFast && c.mls.polynomial_order > 2)
     throw ConfigError("mls/polynomial_order", std::to_string(c.mls.polynomial_order) +
-                                                  " is outside [0, 1] for mls/impl grid (pcl allows [0, 3])");
-  if (c.voxel.enabled && c.voxel.impl == Impl::kGrid && c.voxel.leaf_size < 0.002)
-    throw ConfigError("voxel/leaf_size", fmt(c.voxel.leaf_size) + " is outside [0.002, 0.5] for voxel/impl grid");
+                                                  " is outside [0, 2] for mls/impl fast (pcl allows [0, 3])");
+  if (c.voxel.enabled && c.voxel.impl == Impl::kFast && c.voxel.leaf_size < 0.002)
+    throw ConfigError("voxel/leaf_size", fmt(c.voxel.leaf_size) + " is outside [0.002, 0.5] for voxel/impl fast");
 }
 
 std::string getParam(const Config& config, const std::string& name) { return find(name).get(config); }

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <limits>
 
 #include "orchard_pcp/stages.h"
@@ -14,15 +15,23 @@ namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
+double threadCpuMs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
+
 class Timer {
  public:
-  Timer() : start_(std::chrono::steady_clock::now()) {}
+  Timer() : start_(std::chrono::steady_clock::now()), cpu_start_(threadCpuMs()) {}
   double ms() const {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_).count();
   }
+  double cpuMs() const { return threadCpuMs() - cpu_start_; }
 
  private:
   std::chrono::steady_clock::time_point start_;
+  double cpu_start_;
 };
 
 double median(std::vector<float>& v) {
@@ -59,7 +68,7 @@ std::size_t Result::accepted() const {
   }));
 }
 
-bool Roi::contains(const Point& p) const {
+bool Roi::containsPlanes(const Point& p) const {
   for (const auto& pl : planes)
     if (!(pl[0] * p.x + pl[1] * p.y + pl[2] * p.z + pl[3] >= 0.0f)) return false;
   return true;
@@ -69,6 +78,19 @@ float Roi::boundaryDistance(const Eigen::Vector3f& p) const {
   float d = std::numeric_limits<float>::max();
   for (const auto& pl : planes) d = std::min(d, pl.head<3>().dot(p) + pl[3]);
   return d;
+}
+
+Roi Roi::grown(float margin) const {
+  Roi r = *this;
+  for (auto& pl : r.planes) pl[3] += margin;
+  if (frustum) {
+    // Side plane (-cos a, 0, sin a, 0) moved out by m: x <= z tan a + m / cos a.
+    r.off_x += margin * std::sqrt(1.0f + tan_x * tan_x);
+    r.off_y += margin * std::sqrt(1.0f + tan_y * tan_y);
+    r.z_min -= margin;
+    r.z_max += margin;
+  }
+  return r;
 }
 
 Roi makeRoi(const RoiConfig& c) {
@@ -83,6 +105,11 @@ Roi makeRoi(const RoiConfig& c) {
     roi.planes.emplace_back(0.0f, std::cos(ay), std::sin(ay), 0.0f);
     roi.planes.emplace_back(0.0f, 0.0f, 1.0f, static_cast<float>(-c.z_min));
     roi.planes.emplace_back(0.0f, 0.0f, -1.0f, static_cast<float>(c.z_max));
+    roi.frustum = true;
+    roi.tan_x = std::tan(ax);
+    roi.tan_y = std::tan(ay);
+    roi.z_min = static_cast<float>(c.z_min);
+    roi.z_max = static_cast<float>(c.z_max);
   } else {
     roi.planes.emplace_back(1.0f, 0.0f, 0.0f, static_cast<float>(-c.x_min));
     roi.planes.emplace_back(-1.0f, 0.0f, 0.0f, static_cast<float>(c.x_max));
@@ -250,7 +277,7 @@ Result Pipeline::process(const Cloud& input, const FrameInfo& frame, bool keep) 
   }
   const Timer total;
   auto stage = [&](const char* name, const Timer& t, std::size_t points) {
-    res.stages.push_back({name, t.ms(), points});
+    res.stages.push_back({name, t.ms(), t.cpuMs(), points});
   };
   auto save = [&](const char* name, const Cloud::Ptr& cloud) {
     if (keep) res.stage_clouds[name] = Cloud::ConstPtr(new Cloud(*cloud));
@@ -283,11 +310,14 @@ Result Pipeline::process(const Cloud& input, const FrameInfo& frame, bool keep) 
       save("roi", cur);
     }
   } else {
+    // Crop first. With the voxel grid on, the first crop keeps a margin of two voxel diagonals
+    // and the exact crop follows the voxel grid: every voxel whose centroid lies in the ROI then
+    // has all its points, so the voxels and centroids are exactly those of the paper's order.
+    const float margin = c.voxel.enabled ? static_cast<float>(2.0 * std::sqrt(3.0) * c.voxel.leaf_size) + 1e-4f : 0.0f;
     {
       Timer t;
-      stages::removeNaNAndCrop(input, roi, *cur);
+      stages::removeNaNAndCrop(input, margin > 0.0f ? roi.grown(margin) : roi, *cur);
       stage("nan_roi", t, cur->size());
-      save("roi", cur);
     }
     if (c.voxel.enabled) {
       Timer t;
@@ -296,10 +326,11 @@ Result Pipeline::process(const Cloud& input, const FrameInfo& frame, bool keep) 
         stages::voxelPcl(cur, c.voxel.leaf_size, *next);
       else
         stages::voxelGrid(*cur, c.voxel.leaf_size, *next);
-      cur = next;
+      stages::cropRoi(*next, roi, *cur);
       stage("voxel", t, cur->size());
       save("voxel", cur);
     }
+    save("roi", cur);
   }
   if (c.outliers.enabled) {
     Timer t;
@@ -307,7 +338,8 @@ Result Pipeline::process(const Cloud& input, const FrameInfo& frame, bool keep) 
     if (c.outliers.impl == Impl::kPcl)
       stages::outliersPcl(cur, c.outliers.mean_k, c.outliers.stddev_mul, *next);
     else
-      stages::outliersGrid(*cur, c.outliers.mean_k, c.outliers.stddev_mul, *next);
+      stages::outliersGrid(*cur, c.outliers.mean_k, c.outliers.stddev_mul, *next,
+                           c.voxel.enabled ? c.voxel.leaf_size : 0.0);
     cur = next;
     stage("outliers", t, cur->size());
     save("outliers", cur);
@@ -329,7 +361,9 @@ Result Pipeline::process(const Cloud& input, const FrameInfo& frame, bool keep) 
     Timer t;
     std::vector<int> inliers;
     if (c.ground.enabled)
-      res.ground_found = stages::groundPlane(cur, c.ground, res.up, res.ground_plane, inliers);
+      res.ground_found = c.ground.impl == Impl::kPcl
+                             ? stages::groundPlane(cur, c.ground, res.up, res.ground_plane, inliers)
+                             : stages::groundPlaneFast(cur, c.ground, res.up, res.ground_plane, inliers);
     if (res.ground_found) {
       stages::splitByIndices(*cur, inliers, *res.objects, *res.ground);
       res.ground_inliers = inliers.size();
@@ -360,6 +394,7 @@ Result Pipeline::process(const Cloud& input, const FrameInfo& frame, bool keep) 
     stage("checks", t, res.accepted());
   }
   res.total_ms = total.ms();
+  res.total_cpu_ms = total.cpuMs();
   return res;
 }
 

@@ -1,12 +1,20 @@
 // Grid implementations of the voxel grid, the outlier statistic, MLS and Euclidean clustering.
 // No k-d tree: points are bucketed once into a hashed grid of cells (radix-sorted keys), and
 // every query visits cells in rings around its own cell until the answer is exact.
+#include <immintrin.h>
+
+#include <pcl/common/eigen.h>
+#include <pcl/sample_consensus/sac_model_plane.h>
+
 #include <Eigen/Eigenvalues>
+#include <array>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <numeric>
+#include <random>
 
 #include "orchard_pcp/stages.h"
 
@@ -45,8 +53,17 @@ class CellGrid {
     const std::size_t n = cloud.size();
     order_.resize(n);
     std::vector<std::uint64_t> keys(n);
-    Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max());
-    for (const auto& p : cloud.points) lo = lo.cwiseMin(p.getVector3fMap());
+    Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max()), hi = -lo;
+    for (const auto& p : cloud.points) {
+      lo = lo.cwiseMin(p.getVector3fMap());
+      hi = hi.cwiseMax(p.getVector3fMap());
+    }
+    // Cell coordinates must fit 21 bits: coarser cells for a cloud of huge extent.
+    const double extent = n ? static_cast<double>((hi - lo).maxCoeff()) : 0.0;
+    if (extent / cell_ > 1.0e6) {
+      cell_ = extent / 1.0e6;
+      inv_ = 1.0f / static_cast<float>(cell_);
+    }
     origin_ = Eigen::Vector3i(static_cast<int>(std::floor(lo.x() * inv_)), static_cast<int>(std::floor(lo.y() * inv_)),
                               static_cast<int>(std::floor(lo.z() * inv_)));
     for (std::size_t i = 0; i < n; ++i) {
@@ -131,19 +148,27 @@ class CellGrid {
   std::size_t mask_ = 0;
 };
 
-// Offsets with Chebyshev norm exactly r.
+// Offsets with Chebyshev norm exactly r (rings up to 8 built once, thread-safe; larger ones per
+// thread).
+std::vector<Eigen::Vector3i> makeRing(int q) {
+  std::vector<Eigen::Vector3i> v;
+  for (int z = -q; z <= q; ++z)
+    for (int y = -q; y <= q; ++y)
+      for (int x = -q; x <= q; ++x)
+        if (std::max(std::abs(x), std::max(std::abs(y), std::abs(z))) == q) v.emplace_back(x, y, z);
+  return v;
+}
+
 const std::vector<Eigen::Vector3i>& ring(int r) {
-  static std::vector<std::vector<Eigen::Vector3i>> rings;
-  while (static_cast<int>(rings.size()) <= r) {
-    const int q = static_cast<int>(rings.size());
-    std::vector<Eigen::Vector3i> v;
-    for (int z = -q; z <= q; ++z)
-      for (int y = -q; y <= q; ++y)
-        for (int x = -q; x <= q; ++x)
-          if (std::max(std::abs(x), std::max(std::abs(y), std::abs(z))) == q) v.emplace_back(x, y, z);
-    rings.push_back(v);
-  }
-  return rings[r];
+  static const std::vector<std::vector<Eigen::Vector3i>> rings = [] {
+    std::vector<std::vector<Eigen::Vector3i>> v;
+    for (int q = 0; q <= 8; ++q) v.push_back(makeRing(q));
+    return v;
+  }();
+  if (r <= 8) return rings[r];
+  thread_local std::vector<Eigen::Vector3i> big;
+  big = makeRing(r);
+  return big;
 }
 
 }  // namespace
@@ -207,56 +232,260 @@ void voxelGrid(const Cloud& in, double leaf, Cloud& out) {
   out.width = static_cast<std::uint32_t>(out.size());
 }
 
-void meanKnnDistances(const Cloud& in, int k, std::vector<float>& mean_distance) {
+namespace {
+
+// Squared distances from q to n candidates (SoA), vectorized where the CPU allows.
+__attribute__((target_clones("avx2", "default"))) void squaredDistances(const float* xs, const float* ys,
+                                                                         const float* zs, int n, float qx, float qy,
+                                                                         float qz, float* out) {
+  for (int j = 0; j < n; ++j) {
+    const float dx = xs[j] - qx, dy = ys[j] - qy, dz = zs[j] - qz;
+    out[j] = dx * dx + dy * dy + dz * dz;
+  }
+}
+
+__attribute__((target_clones("avx2", "default"))) int countBelow(const float* d, int n, float t) {
+  int c = 0;
+  for (int j = 0; j < n; ++j) c += d[j] <= t ? 1 : 0;
+  return c;
+}
+
+int compactBelowScalar(const float* d, int n, float t, float* out) {
+  int c = 0;
+  for (int j = 0; j < n; ++j) {
+    out[c] = d[j];
+    c += d[j] <= t ? 1 : 0;
+  }
+  return c;
+}
+
+// Permutations that move the lanes set in an 8-bit mask to the front (AVX2 left-packing).
+const std::array<std::array<int, 8>, 256>& leftPackTable() {
+  static const std::array<std::array<int, 8>, 256> table = [] {
+    std::array<std::array<int, 8>, 256> tab{};
+    for (int mask = 0; mask < 256; ++mask) {
+      int k = 0;
+      for (int b = 0; b < 8; ++b)
+        if (mask & (1 << b)) tab[mask][k++] = b;
+      for (; k < 8; ++k) tab[mask][k] = 0;
+    }
+    return tab;
+  }();
+  return table;
+}
+
+// AVX2 left-packing of the values <= t (8 at a time, through a table of permutations).
+__attribute__((target("avx2"))) int compactBelowAvx2(const float* d, int n, float t, float* out) {
+  const auto& table = leftPackTable();
+  const __m256 vt = _mm256_set1_ps(t);
+  int c = 0, j = 0;
+  for (; j + 8 <= n; j += 8) {
+    const __m256 v = _mm256_loadu_ps(d + j);
+    const int mask = _mm256_movemask_ps(_mm256_cmp_ps(v, vt, _CMP_LE_OQ));
+    const __m256i perm = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(table[mask].data()));
+    _mm256_storeu_ps(out + c, _mm256_permutevar8x32_ps(v, perm));
+    c += __builtin_popcount(static_cast<unsigned>(mask));
+  }
+  for (; j < n; ++j) {
+    out[c] = d[j];
+    c += d[j] <= t ? 1 : 0;
+  }
+  return c;
+}
+
+const bool kHaveAvx2 = __builtin_cpu_supports("avx2");
+
+// out needs n + 8 floats (the vector path stores 8 at a time).
+int compactBelow(const float* d, int n, float t, float* out) {
+  return kHaveAvx2 ? compactBelowAvx2(d, n, t, out) : compactBelowScalar(d, n, t, out);
+}
+
+__attribute__((target("avx2"))) double sumSqrtAvx2(const float* d, int n) {
+  __m256 acc = _mm256_setzero_ps();
+  int j = 0;
+  for (; j + 8 <= n; j += 8) acc = _mm256_add_ps(acc, _mm256_sqrt_ps(_mm256_loadu_ps(d + j)));
+  alignas(32) float lanes[8];
+  _mm256_store_ps(lanes, acc);
+  double s = 0.0;
+  for (float v : lanes) s += v;
+  for (; j < n; ++j) s += std::sqrt(d[j]);
+  return s;
+}
+
+double sumSqrt(const float* d, int n) {
+  if (kHaveAvx2) return sumSqrtAvx2(d, n);
+  double s = 0.0;
+  for (int j = 0; j < n; ++j) s += std::sqrt(static_cast<double>(d[j]));
+  return s;
+}
+
+// The `want` smallest of d[0..n) (n >= want) moved to buf[0..want); returns the largest of them.
+// A threshold t is searched first (vectorized counts, starting from `guess`, the previous query's
+// answer) so that only a few values above the want-th remain to be dropped one by one.
+float selectSmallest(const float* d, int n, int want, float& guess, std::vector<float>& buf) {
+  buf.resize(static_cast<std::size_t>(n) + 8);
+  float t = guess > 0.0f ? guess : 0.0f;
+  int c = t > 0.0f ? countBelow(d, n, t) : 0;
+  float lo = 0.0f, hi = std::numeric_limits<float>::infinity();  // count(lo) < want <= count(hi)
+  const int slack = 3;
+  bool found = false;
+  for (int iter = 0; iter < 12 && t > 0.0f; ++iter) {
+    if (c >= want) {
+      hi = t;
+      if (c <= want + slack) {
+        found = true;
+        break;
+      }
+    } else {
+      lo = t;
+    }
+    // Points lie on surfaces: count ~ t (squared radius); bisect once bracketed.
+    float next = t * static_cast<float>(want + 1) / static_cast<float>(std::max(c, 1));
+    if (std::isfinite(hi) && (next <= lo || next >= hi)) next = 0.5f * (lo + hi);
+    if (!(next > 0.0f) || next == t) break;
+    t = next;
+    c = countBelow(d, n, t);
+  }
+  if (!found) {
+    if (std::isfinite(hi)) {
+      t = hi;
+    } else {
+      std::copy(d, d + n, buf.begin());
+      std::nth_element(buf.begin(), buf.begin() + (want - 1), buf.begin() + n);
+      guess = buf[want - 1];
+      return buf[want - 1];
+    }
+  }
+  int m = compactBelow(d, n, t, buf.data());
+  if (m - want > 8) {
+    std::nth_element(buf.begin(), buf.begin() + (want - 1), buf.begin() + m);
+    guess = buf[want - 1];
+    return buf[want - 1];
+  }
+  while (m > want) {  // drop the largest, a few times
+    int arg = 0;
+    for (int j = 1; j < m; ++j)
+      if (buf[j] > buf[arg]) arg = j;
+    buf[arg] = buf[--m];
+  }
+  float kth = buf[0];
+  for (int j = 1; j < want; ++j) kth = std::max(kth, buf[j]);
+  guess = kth;
+  return kth;
+}
+
+}  // namespace
+
+void meanKnnDistances(const Cloud& in, int k, std::vector<float>& mean_distance, double spacing) {
   const std::size_t n = in.size();
   mean_distance.assign(n, 0.0f);
   if (n == 0) return;
   const int want = std::min<int>(k + 1, static_cast<int>(n));  // the query point itself included
-  // Cell edge: about the radius holding k neighbours at the cloud's mean density.
+  std::vector<float> d2, buf;
+  float guess = 0.0f;
+  // All points of the cloud as candidates of query i (small clouds, and the rare query whose
+  // rings of cells grow too far).
+  auto brute = [&](std::size_t i) {
+    d2.resize(n);
+    const Eigen::Vector3f q = in[i].getVector3fMap();
+    for (std::size_t j = 0; j < n; ++j) d2[j] = (in[j].getVector3fMap() - q).squaredNorm();
+    selectSmallest(d2.data(), static_cast<int>(n), want, guess, buf);
+    mean_distance[i] = static_cast<float>(sumSqrt(buf.data(), want) / k);
+  };
+  if (n <= 1024) {
+    for (std::size_t i = 0; i < n; ++i) brute(i);
+    return;
+  }
+  // Cell edge: about the radius holding `want` points, so that the 27 cells around a point hold
+  // its neighbours. Start from the bounding box density, refine on the occupied cells.
   Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max()), hi = -lo;
   for (const auto& p : in.points) {
     lo = lo.cwiseMin(p.getVector3fMap());
     hi = hi.cwiseMax(p.getVector3fMap());
   }
   const double volume = std::max(1e-9, static_cast<double>((hi - lo).cwiseMax(0.01f).prod()));
-  double cell = std::cbrt(volume / static_cast<double>(n) * (k + 1)) * 0.5;
-  cell = std::max(cell, 1e-3);
-  CellGrid grid(in, cell);
-  std::vector<float> d2;
-  d2.reserve(4096);
-  const float s = static_cast<float>(grid.cell());
-  for (std::size_t ci = 0; ci < grid.cells(); ++ci) {
-    const Eigen::Vector3i home = grid.cellCoord(static_cast<int>(ci));
-    for (int slot = grid.begin(static_cast<int>(ci)); slot < grid.end(static_cast<int>(ci)); ++slot) {
-      const int qi = grid.point(slot);
-      const Eigen::Vector3f q = in[qi].getVector3fMap();
-      const Eigen::Vector3f c0 = grid.corner(home);
-      d2.clear();
-      for (int r = 0;; ++r) {
+  double cell = std::max(1e-3, std::cbrt(volume / static_cast<double>(n) * want));
+  // Points lie on surfaces: with a known spacing (the voxel leaf), about want / 2.5 per cell.
+  if (spacing > 0.0) cell = std::max(1e-3, spacing * std::sqrt(want / 2.5));
+  std::unique_ptr<CellGrid> grid;
+  for (int iter = 0; iter < 3; ++iter) {
+    grid.reset(new CellGrid(in, cell));
+    const double per_cell = static_cast<double>(n) / static_cast<double>(grid->cells());
+    const double target = want / 2.5;
+    if (per_cell > 0.6 * target && per_cell < 1.8 * target) break;
+    cell *= std::sqrt(target / per_cell);  // points lie on surfaces: count ~ cell^2
+    cell = std::max(cell, 1e-3);
+  }
+  const CellGrid& g = *grid;
+  // Points in cell order, SoA.
+  std::vector<float> xs(n), ys(n), zs(n);
+  for (std::size_t s = 0; s < n; ++s) {
+    const auto& p = in[g.point(static_cast<int>(s))];
+    xs[s] = p.x;
+    ys[s] = p.y;
+    zs[s] = p.z;
+  }
+  const float sz = static_cast<float>(g.cell());
+  std::vector<float> cx, cy, cz;
+  cx.reserve(4096);
+  cy.reserve(4096);
+  cz.reserve(4096);
+  constexpr int kMaxRings = 12;
+  for (std::size_t ci = 0; ci < g.cells(); ++ci) {
+    const Eigen::Vector3i home = g.cellCoord(static_cast<int>(ci));
+    const Eigen::Vector3f c0 = g.corner(home);
+    int rings = 1;
+    auto gather = [&](int r_from, int r_to) {
+      for (int r = r_from; r <= r_to; ++r)
         for (const auto& off : ring(r)) {
-          const int c = grid.find(home + off);
+          const int c = g.find(home + off);
           if (c < 0) continue;
-          for (int t = grid.begin(c); t < grid.end(c); ++t) d2.push_back((in[grid.point(t)].getVector3fMap() - q).squaredNorm());
+          cx.insert(cx.end(), xs.begin() + g.begin(c), xs.begin() + g.end(c));
+          cy.insert(cy.end(), ys.begin() + g.begin(c), ys.begin() + g.end(c));
+          cz.insert(cz.end(), zs.begin() + g.begin(c), zs.begin() + g.end(c));
         }
-        if (static_cast<int>(d2.size()) >= want) {
-          // Every point outside the visited (2r+1)^3 block is at least `bound` away.
-          const Eigen::Vector3f a = q - c0, b = c0 + Eigen::Vector3f::Constant(s) - q;
-          const float bound = std::min(a.minCoeff(), b.minCoeff()) + static_cast<float>(r) * s;
-          std::nth_element(d2.begin(), d2.begin() + (want - 1), d2.end());
-          if (d2[want - 1] <= bound * bound) break;
-          if (static_cast<int>(d2.size()) >= static_cast<int>(n)) break;  // everything visited
-        } else if (static_cast<int>(d2.size()) >= static_cast<int>(n)) {
+    };
+    cx.clear();
+    cy.clear();
+    cz.clear();
+    gather(0, 1);
+    for (int slot = g.begin(static_cast<int>(ci)); slot < g.end(static_cast<int>(ci)); ++slot) {
+      const float qx = xs[slot], qy = ys[slot], qz = zs[slot];
+      const Eigen::Vector3f a(qx - c0.x(), qy - c0.y(), qz - c0.z());
+      const float face = std::min(a.minCoeff(), sz - a.maxCoeff());
+      float kth = 0.0f;
+      bool exact = true;
+      while (true) {
+        const int m = static_cast<int>(cx.size());
+        d2.resize(static_cast<std::size_t>(m));
+        squaredDistances(cx.data(), cy.data(), cz.data(), m, qx, qy, qz, d2.data());
+        const bool all = m >= static_cast<int>(n);
+        if (m >= want) {
+          kth = selectSmallest(d2.data(), m, want, guess, buf);
+          const float bound = face + static_cast<float>(rings) * sz;
+          if (kth <= bound * bound || all) break;
+        } else if (all) {
           break;
         }
+        if (rings >= kMaxRings) {
+          exact = false;
+          break;
+        }
+        // Not provably exact yet: one more ring of cells for this cell's remaining points.
+        gather(rings + 1, rings + 1);
+        ++rings;
       }
-      double sum = 0.0;
-      for (int t = 0; t < want; ++t) sum += std::sqrt(static_cast<double>(d2[t]));
-      mean_distance[qi] = static_cast<float>(sum / k);  // the query's own 0 is in the sum
+      if (!exact) {
+        brute(static_cast<std::size_t>(g.point(slot)));
+        continue;
+      }
+      // The query's own 0 is among the `want` values: the mean is over its k neighbours.
+      mean_distance[g.point(slot)] = static_cast<float>(sumSqrt(buf.data(), want) / k);
     }
   }
 }
 
-void outliersGrid(const Cloud& in, int k, double stddev_mul, Cloud& out) {
+void outliersGrid(const Cloud& in, int k, double stddev_mul, Cloud& out, double spacing) {
   out.clear();
   out.header = in.header;
   if (in.size() <= static_cast<std::size_t>(k)) {
@@ -264,7 +493,7 @@ void outliersGrid(const Cloud& in, int k, double stddev_mul, Cloud& out) {
     return;
   }
   std::vector<float> dist;
-  meanKnnDistances(in, k, dist);
+  meanKnnDistances(in, k, dist, spacing);
   // pcl::StatisticalOutlierRemoval's statistic: mean and sample std of the mean distances.
   double sum = 0.0, sq = 0.0;
   for (float d : dist) {
@@ -283,7 +512,251 @@ void outliersGrid(const Cloud& in, int k, double stddev_mul, Cloud& out) {
   out.is_dense = true;
 }
 
-void mlsGrid(const Cloud& in, double radius, int /*order*/, Cloud& out) {
+namespace {
+
+// Candidates within r of q, relative to q, packed to the front of ox, oy, oz (which need n + 8
+// floats); returns how many.
+int neighboursWithinScalar(const float* xs, const float* ys, const float* zs, int n, float qx, float qy, float qz,
+                           float r2, float* ox, float* oy, float* oz) {
+  int k = 0;
+  for (int j = 0; j < n; ++j) {
+    const float dx = xs[j] - qx, dy = ys[j] - qy, dz = zs[j] - qz;
+    ox[k] = dx;
+    oy[k] = dy;
+    oz[k] = dz;
+    k += dx * dx + dy * dy + dz * dz <= r2 ? 1 : 0;
+  }
+  return k;
+}
+
+__attribute__((target("avx2,fma"))) int neighboursWithinAvx2(const float* xs, const float* ys, const float* zs, int n,
+                                                              float qx, float qy, float qz, float r2, float* ox,
+                                                              float* oy, float* oz) {
+  const auto& table = leftPackTable();
+  const __m256 vqx = _mm256_set1_ps(qx), vqy = _mm256_set1_ps(qy), vqz = _mm256_set1_ps(qz), vr2 = _mm256_set1_ps(r2);
+  int k = 0, j = 0;
+  for (; j + 8 <= n; j += 8) {
+    const __m256 dx = _mm256_sub_ps(_mm256_loadu_ps(xs + j), vqx);
+    const __m256 dy = _mm256_sub_ps(_mm256_loadu_ps(ys + j), vqy);
+    const __m256 dz = _mm256_sub_ps(_mm256_loadu_ps(zs + j), vqz);
+    const __m256 d2 = _mm256_fmadd_ps(dz, dz, _mm256_fmadd_ps(dy, dy, _mm256_mul_ps(dx, dx)));
+    const int mask = _mm256_movemask_ps(_mm256_cmp_ps(d2, vr2, _CMP_LE_OQ));
+    if (!mask) continue;
+    const __m256i perm = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(table[mask].data()));
+    _mm256_storeu_ps(ox + k, _mm256_permutevar8x32_ps(dx, perm));
+    _mm256_storeu_ps(oy + k, _mm256_permutevar8x32_ps(dy, perm));
+    _mm256_storeu_ps(oz + k, _mm256_permutevar8x32_ps(dz, perm));
+    k += __builtin_popcount(static_cast<unsigned>(mask));
+  }
+  return k + neighboursWithinScalar(xs + j, ys + j, zs + j, n - j, qx, qy, qz, r2, ox + k, oy + k, oz + k);
+}
+
+const bool kHaveAvx2Fma = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+
+int neighboursWithin(const float* xs, const float* ys, const float* zs, int n, float qx, float qy, float qz, float r2,
+                     float* ox, float* oy, float* oz) {
+  return kHaveAvx2Fma ? neighboursWithinAvx2(xs, ys, zs, n, qx, qy, qz, r2, ox, oy, oz)
+                      : neighboursWithinScalar(xs, ys, zs, n, qx, qy, qz, r2, ox, oy, oz);
+}
+
+__attribute__((target("avx2"))) inline float hsum(__m256 v) {
+  const __m128 s4 = _mm_add_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps(v, 1));
+  const __m128 s2 = _mm_add_ps(s4, _mm_movehl_ps(s4, s4));
+  return _mm_cvtss_f32(_mm_add_ss(s2, _mm_shuffle_ps(s2, s2, 1)));
+}
+
+// exp(x) for x <= 0 (8 lanes): 2^n * p(r), x = n ln2 + r, |r| <= ln2 / 2; relative error < 2e-7.
+__attribute__((target("avx2,fma"))) inline __m256 exp256(__m256 x) {
+  x = _mm256_max_ps(x, _mm256_set1_ps(-87.0f));
+  const __m256 n = _mm256_round_ps(_mm256_mul_ps(x, _mm256_set1_ps(1.44269504f)), _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+  const __m256 r = _mm256_fnmadd_ps(n, _mm256_set1_ps(0.693147181f), x);
+  __m256 p = _mm256_set1_ps(1.0f / 720.0f);
+  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(1.0f / 120.0f));
+  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(1.0f / 24.0f));
+  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(1.0f / 6.0f));
+  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(0.5f));
+  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(1.0f));
+  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(1.0f));
+  const __m256i e = _mm256_slli_epi32(_mm256_add_epi32(_mm256_cvtps_epi32(n), _mm256_set1_epi32(127)), 23);
+  return _mm256_mul_ps(p, _mm256_castsi256_ps(e));
+}
+
+// Weighted quadratic-fit sums: for d = p - mean, w = exp(-|d|^2 / r2), (u, v, f) = d in the
+// (u_axis / r, v_axis / r, n) frame, basis (1, v, v^2, u, uv, u^2): A (21 upper entries) and b.
+struct QuadSums {
+  double a[21] = {0};
+  double b[6] = {0};
+};
+
+void quadSumsScalar(const float* dx, const float* dy, const float* dz, int k, const float* frame, float r2,
+                    QuadSums& s) {
+  for (int i = 0; i < k; ++i) {
+    const float x = dx[i] - frame[9], y = dy[i] - frame[10], z = dz[i] - frame[11];
+    const float w = std::exp(-(x * x + y * y + z * z) / r2);
+    const float u = x * frame[0] + y * frame[1] + z * frame[2];
+    const float v = x * frame[3] + y * frame[4] + z * frame[5];
+    const float f = x * frame[6] + y * frame[7] + z * frame[8];
+    const float phi[6] = {1.0f, v, v * v, u, u * v, u * u};
+    int t = 0;
+    for (int r = 0; r < 6; ++r) {
+      const float wr = w * phi[r];
+      s.b[r] += wr * f;
+      for (int q = r; q < 6; ++q) s.a[t++] += wr * phi[q];
+    }
+  }
+}
+
+__attribute__((target("avx2,fma"))) void quadSumsAvx2(const float* dx, const float* dy, const float* dz, int k,
+                                                       const float* frame, float r2, QuadSums& s) {
+  __m256 fr[12];
+  for (int i = 0; i < 12; ++i) fr[i] = _mm256_set1_ps(frame[i]);
+  const __m256 minv = _mm256_set1_ps(-1.0f / r2);
+  __m256 acc[27];
+  for (auto& a : acc) a = _mm256_setzero_ps();
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  for (int i = 0; i < k; i += 8) {
+    // The last block is masked: lanes past k load 0 and get weight 0.
+    const __m256i live = _mm256_cmpgt_epi32(_mm256_set1_epi32(k - i), lane);
+    const __m256 x = _mm256_sub_ps(_mm256_maskload_ps(dx + i, live), fr[9]);
+    const __m256 y = _mm256_sub_ps(_mm256_maskload_ps(dy + i, live), fr[10]);
+    const __m256 z = _mm256_sub_ps(_mm256_maskload_ps(dz + i, live), fr[11]);
+    const __m256 d2 = _mm256_fmadd_ps(z, z, _mm256_fmadd_ps(y, y, _mm256_mul_ps(x, x)));
+    const __m256 w = _mm256_and_ps(exp256(_mm256_mul_ps(d2, minv)), _mm256_castsi256_ps(live));
+    const __m256 u = _mm256_fmadd_ps(z, fr[2], _mm256_fmadd_ps(y, fr[1], _mm256_mul_ps(x, fr[0])));
+    const __m256 v = _mm256_fmadd_ps(z, fr[5], _mm256_fmadd_ps(y, fr[4], _mm256_mul_ps(x, fr[3])));
+    const __m256 f = _mm256_fmadd_ps(z, fr[8], _mm256_fmadd_ps(y, fr[7], _mm256_mul_ps(x, fr[6])));
+    const __m256 phi[6] = {_mm256_set1_ps(1.0f), v, _mm256_mul_ps(v, v), u, _mm256_mul_ps(u, v), _mm256_mul_ps(u, u)};
+    int t = 0;
+    for (int r = 0; r < 6; ++r) {
+      const __m256 wr = _mm256_mul_ps(w, phi[r]);
+      acc[21 + r] = _mm256_fmadd_ps(wr, f, acc[21 + r]);
+      for (int q = r; q < 6; ++q, ++t) acc[t] = _mm256_fmadd_ps(wr, phi[q], acc[t]);
+    }
+  }
+  for (int t = 0; t < 27; ++t) {
+    const double sum = hsum(acc[t]);
+    if (t < 21)
+      s.a[t] += sum;
+    else
+      s.b[t - 21] += sum;
+  }
+}
+
+// Raw moments of k points (relative coordinates): sums of x, y, z, xx, xy, xz, yy, yz, zz.
+void rawMomentsScalar(const float* dx, const float* dy, const float* dz, int k, double* m) {
+  for (int i = 0; i < k; ++i) {
+    const double x = dx[i], y = dy[i], z = dz[i];
+    m[0] += x;
+    m[1] += y;
+    m[2] += z;
+    m[3] += x * x;
+    m[4] += x * y;
+    m[5] += x * z;
+    m[6] += y * y;
+    m[7] += y * z;
+    m[8] += z * z;
+  }
+}
+
+__attribute__((target("avx2,fma"))) void rawMomentsAvx2(const float* dx, const float* dy, const float* dz, int k,
+                                                         double* m) {
+  __m256 a[9];
+  for (auto& v : a) v = _mm256_setzero_ps();
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  for (int i = 0; i < k; i += 8) {
+    const __m256i live = _mm256_cmpgt_epi32(_mm256_set1_epi32(k - i), lane);
+    const __m256 x = _mm256_maskload_ps(dx + i, live), y = _mm256_maskload_ps(dy + i, live),
+                 z = _mm256_maskload_ps(dz + i, live);
+    a[0] = _mm256_add_ps(a[0], x);
+    a[1] = _mm256_add_ps(a[1], y);
+    a[2] = _mm256_add_ps(a[2], z);
+    a[3] = _mm256_fmadd_ps(x, x, a[3]);
+    a[4] = _mm256_fmadd_ps(x, y, a[4]);
+    a[5] = _mm256_fmadd_ps(x, z, a[5]);
+    a[6] = _mm256_fmadd_ps(y, y, a[6]);
+    a[7] = _mm256_fmadd_ps(y, z, a[7]);
+    a[8] = _mm256_fmadd_ps(z, z, a[8]);
+  }
+  for (int t = 0; t < 9; ++t) m[t] += hsum(a[t]);
+}
+
+// c0 of A c = b (A symmetric positive definite 6x6, upper triangle in `a`, PCL's order) by an
+// unrolled Cholesky; NaN when A is not positive definite.
+double solveC0(const double* a, const double* b) {
+  double L[6][6] = {{0}};
+  int t = 0;
+  double A[6][6];
+  for (int r = 0; r < 6; ++r)
+    for (int q = r; q < 6; ++q, ++t) A[r][q] = A[q][r] = a[t];
+  for (int j = 0; j < 6; ++j) {
+    double d = A[j][j];
+    for (int k2 = 0; k2 < j; ++k2) d -= L[j][k2] * L[j][k2];
+    if (!(d > 0.0)) return std::numeric_limits<double>::quiet_NaN();
+    L[j][j] = std::sqrt(d);
+    for (int i = j + 1; i < 6; ++i) {
+      double v = A[i][j];
+      for (int k2 = 0; k2 < j; ++k2) v -= L[i][k2] * L[j][k2];
+      L[i][j] = v / L[j][j];
+    }
+  }
+  double y[6], x[6];
+  for (int i = 0; i < 6; ++i) {
+    double v = b[i];
+    for (int k2 = 0; k2 < i; ++k2) v -= L[i][k2] * y[k2];
+    y[i] = v / L[i][i];
+  }
+  for (int i = 5; i >= 0; --i) {
+    double v = y[i];
+    for (int k2 = i + 1; k2 < 6; ++k2) v -= L[k2][i] * x[k2];
+    x[i] = v / L[i][i];
+  }
+  return x[0];
+}
+
+// pcl::MovingLeastSquares' projection of one point (MLSResult::computeMLSSurface +
+// projectQueryPoint, SIMPLE): plane of the unweighted centroid and covariance of the k
+// neighbours (coordinates relative to the query, which is among them), the query projected on
+// it; for order 2, plus c0 of the Gaussian-weighted (exp(-d^2 / r^2)) quadratic fit of the
+// heights over that plane. Returns the projected point relative to the query.
+Eigen::Vector3d mlsProject(const float* dx, const float* dy, const float* dz, int k, int order, double r2) {
+  double m[9] = {0};
+  if (kHaveAvx2Fma)
+    rawMomentsAvx2(dx, dy, dz, k, m);
+  else
+    rawMomentsScalar(dx, dy, dz, k, m);
+  const Eigen::Vector3d c(m[0] / k, m[1] / k, m[2] / k);
+  Eigen::Matrix3d cov;
+  cov << m[3] / k, m[4] / k, m[5] / k, m[4] / k, m[6] / k, m[7] / k, m[5] / k, m[7] / k, m[8] / k;
+  cov -= c * c.transpose();
+  // The smallest eigenvector as PCL's MLS computes it (pcl::eigen33).
+  double lambda = 0.0;
+  Eigen::Vector3d n;
+  pcl::eigen33(cov, lambda, n);
+  if (!n.allFinite()) return Eigen::Vector3d::Zero();  // PCL keeps the input point
+  // The query (origin) projected on the plane through c.
+  const Eigen::Vector3d mean = c.dot(n) * n;
+  if (order < 2 || k < 6) return mean;
+  // u, v scaled by 1 / r for a well-conditioned fit in float; c0 (the value at the origin) does
+  // not depend on the scale nor on the rotation of (u, v) in the plane.
+  const double inv_r = 1.0 / std::sqrt(r2);
+  const Eigen::Vector3d v_axis = n.unitOrthogonal() * inv_r, u_axis = n.cross(n.unitOrthogonal()) * inv_r;
+  const float frame[12] = {static_cast<float>(u_axis.x()), static_cast<float>(u_axis.y()), static_cast<float>(u_axis.z()),
+                           static_cast<float>(v_axis.x()), static_cast<float>(v_axis.y()), static_cast<float>(v_axis.z()),
+                           static_cast<float>(n.x()),      static_cast<float>(n.y()),      static_cast<float>(n.z()),
+                           static_cast<float>(mean.x()),   static_cast<float>(mean.y()),   static_cast<float>(mean.z())};
+  QuadSums qs;
+  if (kHaveAvx2Fma)
+    quadSumsAvx2(dx, dy, dz, k, frame, static_cast<float>(r2), qs);
+  else
+    quadSumsScalar(dx, dy, dz, k, frame, static_cast<float>(r2), qs);
+  const double c0 = solveC0(qs.a, qs.b);
+  if (!std::isfinite(c0)) return mean;
+  return mean + c0 * n;
+}
+
+}  // namespace
+
+void mlsGrid(const Cloud& in, double radius, int order, Cloud& out) {
   out.clear();
   out.header = in.header;
   out.height = 1;
@@ -292,49 +765,143 @@ void mlsGrid(const Cloud& in, double radius, int /*order*/, Cloud& out) {
     out.width = 0;
     return;
   }
+  const std::size_t n = in.size();
   CellGrid grid(in, radius);
-  out.resize(in.size());
+  std::vector<float> xs(n), ys(n), zs(n);
+  for (std::size_t s2 = 0; s2 < n; ++s2) {
+    const auto& p = in[grid.point(static_cast<int>(s2))];
+    xs[s2] = p.x;
+    ys[s2] = p.y;
+    zs[s2] = p.z;
+  }
   const float r2 = static_cast<float>(radius * radius);
-  const float inv_h2 = 1.0f / r2;  // PCL's MLS: Gaussian weight exp(-d^2 / radius^2)
+  std::vector<float> cx, cy, cz, nx, ny, nz;
+  std::vector<Point> projected(n);
+  std::vector<char> keep(n, 0);
   for (std::size_t ci = 0; ci < grid.cells(); ++ci) {
     const Eigen::Vector3i home = grid.cellCoord(static_cast<int>(ci));
-    for (int slot = grid.begin(static_cast<int>(ci)); slot < grid.end(static_cast<int>(ci)); ++slot) {
-      const int qi = grid.point(slot);
-      const Eigen::Vector3f q = in[qi].getVector3fMap();
-      double w_sum = 0.0;
-      Eigen::Vector3d m = Eigen::Vector3d::Zero();
-      Eigen::Matrix3d mm = Eigen::Matrix3d::Zero();
-      int count = 0;
-      for (int r = 0; r <= 1; ++r)
-        for (const auto& off : ring(r)) {
-          const int c = grid.find(home + off);
-          if (c < 0) continue;
-          for (int t = grid.begin(c); t < grid.end(c); ++t) {
-            const Eigen::Vector3f d = in[grid.point(t)].getVector3fMap() - q;
-            const float dd = d.squaredNorm();
-            if (dd > r2) continue;
-            const double w = std::exp(-static_cast<double>(dd) * inv_h2);
-            const Eigen::Vector3d dv = d.cast<double>();
-            w_sum += w;
-            m += w * dv;
-            mm += w * dv * dv.transpose();
-            ++count;
-          }
-        }
-      Eigen::Vector3f p = q;
-      if (count >= 3 && w_sum > 0.0) {
-        const Eigen::Vector3d mean = m / w_sum;
-        const Eigen::Matrix3d cov = mm / w_sum - mean * mean.transpose();
-        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-        es.computeDirect(cov);
-        const Eigen::Vector3d normal = es.eigenvectors().col(0);
-        // q is the origin of the local frame: move it onto the plane through `mean`.
-        const double off = -mean.dot(normal);
-        p = q - static_cast<float>(off) * normal.cast<float>();
+    cx.clear();
+    cy.clear();
+    cz.clear();
+    for (int r = 0; r <= 1; ++r)
+      for (const auto& off : ring(r)) {
+        const int c = grid.find(home + off);
+        if (c < 0) continue;
+        cx.insert(cx.end(), xs.begin() + grid.begin(c), xs.begin() + grid.end(c));
+        cy.insert(cy.end(), ys.begin() + grid.begin(c), ys.begin() + grid.end(c));
+        cz.insert(cz.end(), zs.begin() + grid.begin(c), zs.begin() + grid.end(c));
       }
-      out[qi] = Point(p.x(), p.y(), p.z());
+    const int m = static_cast<int>(cx.size());
+    nx.resize(m + 8);
+    ny.resize(m + 8);
+    nz.resize(m + 8);
+    for (int slot = grid.begin(static_cast<int>(ci)); slot < grid.end(static_cast<int>(ci)); ++slot) {
+      const float qx = xs[slot], qy = ys[slot], qz = zs[slot];
+      const int k = neighboursWithin(cx.data(), cy.data(), cz.data(), m, qx, qy, qz, r2, nx.data(), ny.data(), nz.data());
+      const int idx = grid.point(slot);
+      if (k < 3) continue;  // PCL drops a point with fewer than 3 neighbours
+      const Eigen::Vector3d d = mlsProject(nx.data(), ny.data(), nz.data(), k, order, radius * radius);
+      projected[idx] = Point(static_cast<float>(qx + d.x()), static_cast<float>(qy + d.y()), static_cast<float>(qz + d.z()));
+      keep[idx] = 1;
     }
   }
+  out.reserve(n);
+  for (std::size_t i = 0; i < n; ++i)
+    if (keep[i]) out.push_back(projected[i]);
+  out.width = static_cast<std::uint32_t>(out.size());
+}
+
+namespace {
+
+// Points with |a x + b y + c z + d| < t (the strict test of PCL's plane model), vectorized.
+std::size_t countPlaneScalar(const float* xs, const float* ys, const float* zs, std::size_t n, const float* pl,
+                             float t) {
+  std::size_t c = 0;
+  for (std::size_t i = 0; i < n; ++i) c += std::fabs(pl[0] * xs[i] + pl[1] * ys[i] + pl[2] * zs[i] + pl[3]) < t;
+  return c;
+}
+
+__attribute__((target("avx2"))) std::size_t countPlaneAvx2(const float* xs, const float* ys, const float* zs,
+                                                           std::size_t n, const float* pl, float t) {
+  const __m256 a = _mm256_set1_ps(pl[0]), b = _mm256_set1_ps(pl[1]), c = _mm256_set1_ps(pl[2]),
+               d = _mm256_set1_ps(pl[3]), vt = _mm256_set1_ps(t);
+  const __m256 sign = _mm256_set1_ps(-0.0f);
+  std::size_t count = 0, i = 0;
+  for (; i + 8 <= n; i += 8) {
+    __m256 v = _mm256_add_ps(_mm256_mul_ps(a, _mm256_loadu_ps(xs + i)), _mm256_mul_ps(b, _mm256_loadu_ps(ys + i)));
+    v = _mm256_add_ps(_mm256_add_ps(v, _mm256_mul_ps(c, _mm256_loadu_ps(zs + i))), d);
+    v = _mm256_andnot_ps(sign, v);
+    count += __builtin_popcount(static_cast<unsigned>(_mm256_movemask_ps(_mm256_cmp_ps(v, vt, _CMP_LT_OQ))));
+  }
+  return count + countPlaneScalar(xs + i, ys + i, zs + i, n - i, pl, t);
+}
+
+}  // namespace
+
+bool groundPlaneFast(const Cloud::ConstPtr& in, const GroundConfig& config, const Eigen::Vector3f& up,
+                     Eigen::Vector4f& plane, std::vector<int>& inliers) {
+  inliers.clear();
+  const std::size_t n = in->size();
+  if (n < 3 || n < static_cast<std::size_t>(config.min_inliers)) return false;
+  // PCL's RANSAC (pcl::RandomSampleConsensus::computeModel, as pcl::SACSegmentation runs it):
+  // PCL's plane model draws the samples (its seeded generator: the same hypotheses, in the same
+  // order) and computes their coefficients; only the inlier count is ours, vectorized.
+  pcl::SampleConsensusModelPlane<Point> model(in, false);
+  std::vector<float> xs(n), ys(n), zs(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    xs[i] = (*in)[i].x;
+    ys[i] = (*in)[i].y;
+    zs[i] = (*in)[i].z;
+  }
+  const float thr = static_cast<float>(config.distance_threshold);
+  const double log_probability = std::log(1.0 - config.probability);
+  const double one_over_indices = 1.0 / static_cast<double>(n);
+  const unsigned max_skip = static_cast<unsigned>(config.max_iterations) * 10;
+  double k = std::numeric_limits<double>::max();
+  std::size_t best = 0;
+  int iterations = 0;
+  unsigned skipped = 0;
+  pcl::Indices selection, best_selection;
+  Eigen::VectorXf coeff(4), best_coeff(4);
+  while (true) {
+    model.getSamples(iterations, selection);
+    if (selection.empty()) break;
+    if (!model.computeModelCoefficients(selection, coeff)) {
+      if (++skipped < max_skip) continue;
+      break;
+    }
+    const float pl[4] = {coeff[0], coeff[1], coeff[2], coeff[3]};
+    const std::size_t cnt = kHaveAvx2 ? countPlaneAvx2(xs.data(), ys.data(), zs.data(), n, pl, thr)
+                                      : countPlaneScalar(xs.data(), ys.data(), zs.data(), n, pl, thr);
+    if (cnt > best) {
+      best = cnt;
+      best_selection = selection;
+      best_coeff = coeff;
+      const double w = static_cast<double>(best) * one_over_indices;
+      double p_outliers = 1.0 - std::pow(w, static_cast<double>(selection.size()));
+      p_outliers = std::max(std::numeric_limits<double>::epsilon(), p_outliers);
+      p_outliers = std::min(1.0 - std::numeric_limits<double>::epsilon(), p_outliers);
+      k = log_probability / std::log(p_outliers);
+    }
+    ++iterations;
+    if (iterations > k || iterations > config.max_iterations) break;
+  }
+  if (best_selection.empty()) return false;
+  // pcl::SACSegmentation's refinement: least-squares plane of the inliers, then its inliers.
+  pcl::Indices idx;
+  model.selectWithinDistance(best_coeff, config.distance_threshold, idx);
+  Eigen::VectorXf refined(4);
+  model.optimizeModelCoefficients(idx, best_coeff, refined);
+  model.selectWithinDistance(refined, config.distance_threshold, idx);
+  if (idx.size() < static_cast<std::size_t>(std::max(config.min_inliers, 3))) return false;
+  plane = Eigen::Vector4f(refined[0], refined[1], refined[2], refined[3]);
+  const float len = plane.head<3>().norm();
+  if (!(len > 0.0f) || !std::isfinite(len)) return false;
+  plane /= len;
+  if (plane.head<3>().dot(up) < 0.0f) plane = -plane;
+  inliers.assign(idx.begin(), idx.end());
+  std::sort(inliers.begin(), inliers.end());
+  return true;
 }
 
 void clustersGrid(const Cloud& in, double tolerance, Clusters& clusters) {
@@ -355,16 +922,18 @@ void clustersGrid(const Cloud& in, double tolerance, Clusters& clusters) {
     return a;
   };
   // Forward neighbour offsets (half of the 5x5x5 block) whose cells can hold points within tol.
-  static std::vector<Eigen::Vector3i> forward;
-  if (forward.empty())
+  static const std::vector<Eigen::Vector3i> forward = [] {
+    std::vector<Eigen::Vector3i> v;
     for (int z = -2; z <= 2; ++z)
       for (int y = -2; y <= 2; ++y)
         for (int x = -2; x <= 2; ++x) {
           const Eigen::Vector3i o(x, y, z);
           if (o == Eigen::Vector3i::Zero()) continue;
           if (z < 0 || (z == 0 && (y < 0 || (y == 0 && x < 0)))) continue;
-          forward.push_back(o);
+          v.push_back(o);
         }
+    return v;
+  }();
   const float tol2 = static_cast<float>(tolerance * tolerance);
   for (std::size_t ci = 0; ci < nc; ++ci) {
     const Eigen::Vector3i home = grid.cellCoord(static_cast<int>(ci));

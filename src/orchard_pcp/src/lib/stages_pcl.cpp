@@ -1,6 +1,7 @@
 // The paper's stages with the PCL classes it used (sec. 6): VoxelGrid, StatisticalOutlierRemoval,
 // MovingLeastSquares, SACSegmentation (RANSAC plane), EuclideanClusterExtraction.
 #include <pcl/filters/statistical_outlier_removal.h>
+#include <pcl/common/common.h>
 #include <pcl/filters/voxel_grid.h>
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
@@ -17,11 +18,17 @@
 namespace orchard_pcp {
 namespace stages {
 
+bool validPoint(const Point& p) {
+  // Finite, and not absurdly far: a coordinate beyond kMaxCoordinate is corrupt data, whose
+  // squares and voxel indices would overflow.
+  return std::fabs(p.x) <= kMaxCoordinate && std::fabs(p.y) <= kMaxCoordinate && std::fabs(p.z) <= kMaxCoordinate;
+}
+
 void removeNaN(const Cloud& in, Cloud& out) {
   out.clear();
   out.reserve(in.size());
   for (const auto& p : in.points)
-    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) out.push_back(p);
+    if (validPoint(p)) out.push_back(p);
   out.width = static_cast<std::uint32_t>(out.size());
   out.height = 1;
   out.is_dense = true;
@@ -42,9 +49,19 @@ void cropRoi(const Cloud& in, const Roi& roi, Cloud& out) {
 void removeNaNAndCrop(const Cloud& in, const Roi& roi, Cloud& out) {
   // A NaN coordinate fails every plane test (comparisons with NaN are false), so one test does both.
   out.clear();
-  out.reserve(in.size() / 2);
-  for (const auto& p : in.points)
-    if (roi.contains(p)) out.push_back(p);
+  out.reserve(in.size() / 8);
+  if (roi.frustum) {
+    // The hot loop of the fast order: every pixel of the frame passes here once. Only the kept
+    // points are written (fresh memory costs page faults: 15 MB for a 1280x720 frame).
+    const float tx = roi.tan_x, ty = roi.tan_y, ox = roi.off_x, oy = roi.off_y,
+                z0 = std::max(roi.z_min, -kMaxCoordinate), z1 = std::min(roi.z_max, kMaxCoordinate);
+    for (const auto& p : in.points)
+      if (p.z >= z0 && p.z <= z1 && std::fabs(p.x) <= p.z * tx + ox && std::fabs(p.y) <= p.z * ty + oy)
+        out.push_back(p);
+  } else {
+    for (const auto& p : in.points)
+      if (roi.contains(p) && validPoint(p)) out.push_back(p);
+  }
   out.width = static_cast<std::uint32_t>(out.size());
   out.height = 1;
   out.is_dense = true;
@@ -52,6 +69,17 @@ void removeNaNAndCrop(const Cloud& in, const Roi& roi, Cloud& out) {
 }
 
 void voxelPcl(const Cloud::ConstPtr& in, double leaf, Cloud& out) {
+  // PCL refuses (with a warning on stderr) when its voxel indices would overflow and returns the
+  // input: do the same without the warning (only corrupt or enormous clouds get here).
+  Eigen::Vector4f lo, hi;
+  pcl::getMinMax3D(*in, lo, hi);
+  const float inv = 1.0f / static_cast<float>(leaf);
+  const double cells = (static_cast<double>((hi[0] - lo[0]) * inv) + 1) * (static_cast<double>((hi[1] - lo[1]) * inv) + 1) *
+                       (static_cast<double>((hi[2] - lo[2]) * inv) + 1);
+  if (!in->empty() && !(cells <= static_cast<double>(std::numeric_limits<std::int32_t>::max()))) {
+    out = *in;
+    return;
+  }
   pcl::VoxelGrid<Point> grid;
   grid.setInputCloud(in);
   const float l = static_cast<float>(leaf);

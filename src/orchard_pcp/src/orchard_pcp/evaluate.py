@@ -2,9 +2,10 @@
 
 Detection (sec. 8.1, adapted to clusters as the paper does):
 
-* a cluster that passed every check (a detection) is a **TP** when it holds one full tree: at
-  least ``purity`` of its points belong to one orchard tree (the owner image of the frame, point
-  by point through the camera projection), that tree is fully in view (its box inside the image,
+* a cluster that passed every check (a detection) is a **TP** when it holds one full tree: of its
+  points on orchard trees (the owner image of the frame, point by point through the camera
+  projection) at least ``purity`` belong to one tree (no second tree merged in; ground vegetation
+  at its foot does not count against it), that tree is fully in view (its box inside the image,
   ``min_in_range`` of its pixels within the depth range) and the cluster covers at least
   ``coverage`` of the tree's image rows; one TP per tree and frame;
 * every other detection is a **FP**;
@@ -14,7 +15,8 @@ precision = TP / (TP + FP), recall = TP / (TP + FN) (eq. 2, 3).
 
 Height (sec. 8.1, table 2): for each tree seen in more than one frame and detected at least once,
 the mean of its TP heights against the truth; mean absolute error and its standard deviation over
-the trees (also the signed mean and the RMSE).
+the trees (also the signed mean and the RMSE). The trunk diameter (0.3 m above the ground) and
+the crown width (beyond the paper) are scored the same way.
 """
 import json
 import math
@@ -29,11 +31,11 @@ from .frames import load_index, load_owner
 
 @dataclass
 class MatchConfig:
-    purity: float = 0.8          # share of a cluster's labelled points on its dominant tree
+    purity: float = 0.8          # share of a cluster's tree points on its dominant tree
     coverage: float = 0.7        # share of the tree's image rows the cluster spans
     min_in_range: float = 0.8    # share of a tree's pixels within the depth range: "full"
     roi_half_angle_x_deg: float = 25.0   # the pipeline's ROI, for the FN count (roi/*)
-    roi_half_angle_y_deg: float = 28.0
+    roi_half_angle_y_deg: float = 26.0
 
 
 @dataclass
@@ -111,13 +113,14 @@ def score_frame(record, clusters_json, points, ids, owner, cfg):
         sel = ids == c["id"]
         lab = labels[sel]
         known = lab[lab != -100]
-        tree, purity, cover = -1, 0.0, 0.0
+        tree, purity, share, cover = -1, 0.0, 0.0, 0.0
         if len(known):
             trees, counts = np.unique(known[known >= 0], return_counts=True)
             if len(trees):
                 k = int(np.argmax(counts))
                 tree = int(trees[k])
-                purity = counts[k] / float(len(known))
+                purity = counts[k] / float(counts.sum())
+                share = counts[k] / float(len(known))
                 r = rows[sel][lab == tree]
                 b = boxes.get(tree)
                 if b is not None and len(r):
@@ -130,7 +133,8 @@ def score_frame(record, clusters_json, points, ids, owner, cfg):
         else:
             score.fp += 1
         score.detections.append(dict(tree=tree, height=c["height"], tp=bool(ok), purity=round(purity, 3),
-                                     coverage=round(cover, 3), points=c["points"]))
+                                     share=round(share, 3), coverage=round(cover, 3), points=c["points"],
+                                     trunk_diameter=c.get("trunk_diameter"), crown_width=c.get("crown_width")))
     score.fn = len(in_roi - matched)
     return score
 
@@ -183,7 +187,32 @@ def evaluate_folder(folder, results, work, cfg=MatchConfig()):
     return frames, truth_height, seen
 
 
-def summarise(frames, truth_height, seen):
+def truth_trees(folder):
+    """{tree id: the world's truth of the tree} of a dataset folder."""
+    return {t["id"]: t for t in load_index(folder)["world_trees"]}
+
+
+def _dimension_errors(frames, key, truth, seen):
+    """Per-tree mean of a measured dimension (TP detections) against the truth: mean absolute
+    error, its std and the signed mean (cm); NaN estimates are left out."""
+    per_tree = {}
+    for f in frames:
+        for d in f.detections:
+            v = d.get(key)
+            if d["tp"] and v is not None and np.isfinite(v):
+                per_tree.setdefault(d["tree"], []).append(v)
+    errs = np.array([np.mean(v) - truth[t] for t, v in per_tree.items()
+                     if seen.get(t, 0) >= 2 and t in truth and np.isfinite(truth[t])])
+    if not len(errs):
+        return dict(trees=0)
+    return dict(trees=int(len(errs)), mean_error_cm=float(100 * np.mean(np.abs(errs))),
+                std_cm=float(100 * np.std(np.abs(errs), ddof=1)) if len(errs) > 1 else float("nan"),
+                bias_cm=float(100 * np.mean(errs)))
+
+
+def summarise(frames, truth_height, seen, truth_trees=None):
+    """Detection counts, precision, recall and the height error (and, given the world's trees,
+    the trunk diameter and crown width errors) of scored frames."""
     tp = sum(f.tp for f in frames)
     fp = sum(f.fp for f in frames)
     fn = sum(f.fn for f in frames)
@@ -215,6 +244,11 @@ def summarise(frames, truth_height, seen):
             bias_cm=float(100 * np.mean(errors)) if len(errors) else float("nan"),
             rmse_cm=float(100 * np.sqrt(np.mean(errors ** 2))) if len(errors) else float("nan"),
             per_tree=trees))
+    if truth_trees:
+        out["trunk_diameter"] = _dimension_errors(
+            frames, "trunk_diameter", {t: v["trunk_diameter"] for t, v in truth_trees.items()}, seen)
+        out["crown_width"] = _dimension_errors(
+            frames, "crown_width", {t: v["crown_width"] for t, v in truth_trees.items()}, seen)
     return out
 
 

@@ -82,15 +82,28 @@ def lane_poses(world, cfg):
 
 
 def camera_setup(cfg):
-    from orchard_sim.camera_model import CameraConfig, StreamConfig
+    from orchard_sim.camera_model import D435I_FOV_DEG, CameraConfig, StreamConfig
     from orchard_sim.depth_noise import DepthNoiseConfig
-    cam = CameraConfig(depth=StreamConfig(cfg.width, cfg.height, 87.0, 58.0, 15.0),
+    hfov, vfov = D435I_FOV_DEG.get(("depth", cfg.width, cfg.height), (87.0, 58.0))
+    cam = CameraConfig(depth=StreamConfig(cfg.width, cfg.height, hfov, vfov, 15.0),
                        noise=DepthNoiseConfig() if cfg.noise else DepthNoiseConfig.noiseless())
     return cam
 
 
-def render_frames(cfg, out_dir, limit=None, compressed=True, progress=None):
-    """Render the frames of ``cfg`` into ``out_dir``; returns the list of frame records."""
+class Frame:
+    """One rendered frame: its record (frames.json entry), depth (m, 0 invalid), cloud, owner."""
+
+    def __init__(self, record, depth, cloud, owner, T_map_optical, base_pose):
+        self.record = record
+        self.depth = depth            # (H, W) float32 m, 0 = invalid (the D435i model)
+        self.cloud = cloud            # (H, W, 3) float32 optical frame, NaN invalid
+        self.owner = owner            # (H, W) int16
+        self.T_map_optical = T_map_optical
+        self.base_pose = base_pose    # (x, y, z, yaw, pitch) of base_link and the gimbal
+
+
+def iter_frames(cfg, limit=None, world=None):
+    """Renders the frames of ``cfg`` one by one; yields Frame objects (and builds the world once)."""
     from orchard_sim.camera_model import T_map_optical
     from orchard_sim.depth_noise import apply_depth_noise, depth_to_cloud
     from orchard_sim.frame_truth import TreeVertexIndex, tree_boxes
@@ -98,12 +111,8 @@ def render_frames(cfg, out_dir, limit=None, compressed=True, progress=None):
     from orchard_sim.mesh import build_mesh
     from orchard_sim.orchard import generate_world
     from orchard_sim.renderer import Renderer
-    from orchard_sim.truth_io import tree_to_dict
 
-    from .pcd_io import write_pcd
-
-    os.makedirs(out_dir, exist_ok=True)
-    world = generate_world(cfg.world_config())
+    world = world or generate_world(cfg.world_config())
     mesh = build_mesh(world)
     renderer = Renderer(mesh, lighting_for_day(cfg.day), shadows=False)
     index = TreeVertexIndex(mesh)
@@ -111,39 +120,52 @@ def render_frames(cfg, out_dir, limit=None, compressed=True, progress=None):
     intr = cam.depth_intrinsics()
     rng = np.random.default_rng(cfg.noise_seed)
     pitch = math.radians(cfg.pitch_deg)
-    records = []
     poses = lane_poses(world, cfg)
     if limit is not None:
         poses = poses[:limit]
     for k, (row, x, y, yaw) in enumerate(poses):
-        # base_link height such that the optical centre is at camera_height above the ground
+        # base_link such that the optical centre is at (x, y, camera_height above the ground)
         # (camera_link pivots at (mount_x, 0, mount_z) of base_link).
         zg = float(world.ground_z(x, y))
         T_probe = T_map_optical(x, y, 0.0, yaw, pitch, cam, "depth")
         z_base = zg + cfg.camera_height - T_probe[2, 3]
-        # The pivot offset mount_x moves the optical centre forward: place base_link so the
-        # optical centre lies exactly at (x, y).
-        T = T_map_optical(x, y, z_base, yaw, pitch, cam, "depth")
-        dx, dy = x - T[0, 3], y - T[1, 3]
-        T = T_map_optical(x + dx, y + dy, z_base, yaw, pitch, cam, "depth")
+        dx, dy = x - T_probe[0, 3], y - T_probe[1, 3]
+        bx, by = x + dx, y + dy
+        T = T_map_optical(bx, by, z_base, yaw, pitch, cam, "depth")
         view = renderer.render(T, intr, want_color=False)
         depth = apply_depth_noise(view.z, cam.noise, rng, cam.depth_min, cam.depth_max)
         cloud = depth_to_cloud(depth, intr)
         boxes = tree_boxes(world, mesh, T, intr, view, cam.depth_max, index=index)
-        name = "frame_%04d" % k
-        write_pcd(os.path.join(out_dir, name + ".pcd"), cloud, compressed=compressed)
-        np.savez_compressed(os.path.join(out_dir, name + "_owner.npz"), owner=view.owner.astype(np.int16))
         in_range = in_range_fractions(view, cam.depth_max)
         for b in boxes:
             b.in_range_fraction = in_range.get(b.tree_id, 0.0)
-        records.append(dict(
-            name=name, row=row, T_map_optical=T.tolist(), pitch_deg=cfg.pitch_deg,
+        record = dict(
+            name="frame_%04d" % k, row=row, T_map_optical=T.tolist(), pitch_deg=cfg.pitch_deg,
             intrinsics=dict(width=intr.width, height=intr.height, fx=intr.fx, fy=intr.fy,
                             cx=intr.cx, cy=intr.cy),
             depth_max=cam.depth_max,
-            trees=[_box_dict(b) for b in boxes]))
+            trees=[_box_dict(b) for b in boxes])
+        yield Frame(record, depth, cloud, view.owner.astype(np.int16), T, (bx, by, z_base, yaw, pitch))
+
+
+def render_frames(cfg, out_dir, limit=None, compressed=True, progress=None):
+    """Render the frames of ``cfg`` into ``out_dir``; returns the list of frame records."""
+    from orchard_sim.orchard import generate_world
+    from orchard_sim.truth_io import tree_to_dict
+
+    from .pcd_io import write_pcd
+
+    os.makedirs(out_dir, exist_ok=True)
+    world = generate_world(cfg.world_config())
+    records = []
+    total = len(lane_poses(world, cfg)) if limit is None else limit
+    for frame in iter_frames(cfg, limit=limit, world=world):
+        name = frame.record["name"]
+        write_pcd(os.path.join(out_dir, name + ".pcd"), frame.cloud, compressed=compressed)
+        np.savez_compressed(os.path.join(out_dir, name + "_owner.npz"), owner=frame.owner)
+        records.append(frame.record)
         if progress:
-            progress(k + 1, len(poses))
+            progress(len(records), total)
     index_doc = dict(format_version=FORMAT_VERSION, config=asdict(cfg),
                      frame="camera_depth_optical_frame",
                      world_trees=[tree_to_dict(t) for t in world.trees], frames=records)

@@ -125,9 +125,9 @@ int main(int argc, char** argv) {
   opt.all_clusters = all;
   opt.indent = folder ? 0 : indent;
   int failed = 0;
-  double total_ms = 0.0;
+  double total_ms = 0.0, total_cpu_ms = 0.0;
   std::size_t detections = 0, processed = 0;
-  std::map<std::string, double> stage_ms;
+  std::map<std::string, double> stage_ms, stage_cpu_ms;
   std::vector<std::string> stage_order;
   if (folder) std::cout << "{\"frames\": [\n";
   bool first = true;
@@ -143,10 +143,12 @@ int main(int argc, char** argv) {
     const Result r = pipeline.process(*cloud);
     ++processed;
     total_ms += r.total_ms;
+    total_cpu_ms += r.total_cpu_ms;
     detections += r.accepted();
     for (const auto& s : r.stages) {
       if (!stage_ms.count(s.name)) stage_order.push_back(s.name);
       stage_ms[s.name] += s.ms;
+      stage_cpu_ms[s.name] += s.cpu_ms;
     }
     if (!dump.empty()) {
       try {
@@ -167,10 +169,16 @@ int main(int argc, char** argv) {
     std::ostringstream s;
     s << "\n], \"summary\": {\"files\": " << files.size() << ", \"processed\": " << processed
       << ", \"failed\": " << failed << ", \"detections\": " << detections << ", \"mean_ms\": "
-      << (processed ? total_ms / processed : 0.0) << ", \"fps\": "
-      << (total_ms > 0 ? 1000.0 * processed / total_ms : 0.0) << ", \"stage_mean_ms\": {";
+      << (processed ? total_ms / processed : 0.0) << ", \"mean_cpu_ms\": "
+      << (processed ? total_cpu_ms / processed : 0.0) << ", \"fps\": "
+      << (total_ms > 0 ? 1000.0 * processed / total_ms : 0.0) << ", \"fps_cpu\": "
+      << (total_cpu_ms > 0 ? 1000.0 * processed / total_cpu_ms : 0.0) << ", \"stage_mean_ms\": {";
     for (std::size_t i = 0; i < stage_order.size(); ++i)
       s << (i ? ", " : "") << "\"" << stage_order[i] << "\": " << stage_ms[stage_order[i]] / std::max<std::size_t>(1, processed);
+    s << "}, \"stage_mean_cpu_ms\": {";
+    for (std::size_t i = 0; i < stage_order.size(); ++i)
+      s << (i ? ", " : "") << "\"" << stage_order[i]
+        << "\": " << stage_cpu_ms[stage_order[i]] / std::max<std::size_t>(1, processed);
     s << "}}}\n";
     std::cout << s.str();
   }

@@ -1,0 +1,195 @@
+// The whole chain on small scenes with a known answer (paper sec. 6), the checks one by one, the
+// options beyond the paper, and the fast configuration against the paper's.
+#include <gtest/gtest.h>
+
+#include "orchard_pcp/pipeline.h"
+#include "scenes.h"
+
+using namespace orchard_pcp;
+
+namespace {
+
+constexpr float kCam = 1.0f;  // camera height above the ground (m): the ground is at optical y = 1
+
+// Ground, two "trees" (cylinders 1.6 m and 2.0 m tall) 0.9 m apart at 2.5 m.
+test::Scene twoTrees(double pitch_deg = 0.0) {
+  test::Scene s;
+  s.pitch_deg = pitch_deg;
+  s.ground(kCam, -1.3f, 1.3f, 1.8f, 3.4f, 0.02f);
+  s.cylinder(kCam, -0.45f, 2.5f, 0.12f, 1.6f, 0.015f);
+  s.cylinder(kCam, 0.45f, 2.5f, 0.12f, 2.0f, 0.015f);
+  s.finish();
+  return s;
+}
+
+std::vector<const TreeCluster*> accepted(const Result& r) {
+  std::vector<const TreeCluster*> out;
+  for (const auto& c : r.clusters)
+    if (c.status == ClusterStatus::kAccepted) out.push_back(&c);
+  std::sort(out.begin(), out.end(), [](const TreeCluster* a, const TreeCluster* b) { return a->centroid.x() < b->centroid.x(); });
+  return out;
+}
+
+}  // namespace
+
+TEST(Pipeline, PlaneAndTwoCylinders) {
+  const test::Scene s = twoTrees();
+  const Pipeline p{Config()};
+  const Result r = p.process(s.cloud);
+  ASSERT_TRUE(r.ground_found);
+  EXPECT_NEAR(r.ground_plane[3], kCam, 0.02);
+  const auto trees = accepted(r);
+  ASSERT_EQ(trees.size(), 2u);
+  // Paper: extent (the ground's RANSAC band of 5 cm is lost at the base) + 0.30 m.
+  EXPECT_NEAR(trees[0]->extent, 1.6 - 0.05, 0.04);
+  EXPECT_NEAR(trees[1]->extent, 2.0 - 0.05, 0.04);
+  EXPECT_NEAR(trees[0]->height, trees[0]->extent + 0.30, 1e-6);
+  EXPECT_NEAR(trees[0]->stem.x(), -0.45, 0.05);
+  EXPECT_NEAR(trees[1]->stem.x(), 0.45, 0.05);
+  EXPECT_NEAR(trees[1]->stem.z(), 2.45, 0.08);
+  EXPECT_NEAR(trees[1]->stem.y(), kCam, 0.02);  // stem at ground level
+  EXPECT_NEAR(trees[1]->trunk_diameter, 0.24, 0.04);
+  EXPECT_NEAR(trees[1]->crown_width, 0.24, 0.05);
+  EXPECT_NEAR(trees[1]->distance, 2.45, 0.1);
+  // No ground point left in the trees.
+  for (int i : trees[0]->indices) EXPECT_LT((*r.objects)[i].y, kCam - 0.03);
+  // Stage timings, in the paper's order.
+  std::vector<std::string> names;
+  for (const auto& st : r.stages) names.push_back(st.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"nan", "voxel", "roi", "outliers", "mls", "ground", "clustering", "checks"}));
+}
+
+TEST(Pipeline, HeightAboveTheGround) {
+  const test::Scene s = twoTrees();
+  for (auto ref : {HeightReference::kPlane, HeightReference::kLocal}) {
+    Config c;
+    c.height.reference = ref;
+    const Result r = Pipeline(c).process(s.cloud);
+    const auto trees = accepted(r);
+    ASSERT_EQ(trees.size(), 2u);
+    EXPECT_NEAR(trees[0]->height, 1.6, 0.03);
+    EXPECT_NEAR(trees[1]->height, 2.0, 0.03);
+    EXPECT_NEAR(trees[1]->ground_level, -kCam, 0.02);  // along up = -y
+  }
+}
+
+TEST(Pipeline, PartialClusterAtTheRoiBoundaryIsRejected) {
+  test::Scene s;
+  s.ground(kCam, -1.5f, 1.5f, 1.8f, 3.4f, 0.02f);
+  s.cylinder(kCam, 0.0f, 2.5f, 0.12f, 1.8f, 0.015f);
+  s.cylinder(kCam, 1.12f, 2.5f, 0.12f, 1.8f, 0.015f);  // the ROI's side is at 2.5 tan 25 = 1.166 m
+  s.finish();
+  const Result r = Pipeline(Config()).process(s.cloud);
+  int partial = 0, ok = 0;
+  for (const auto& c : r.clusters) {
+    if (c.status == ClusterStatus::kPartial) {
+      ++partial;
+      EXPECT_GT(c.centroid.x(), 0.9);
+      EXPECT_LT(c.min_boundary_distance, 0.05);
+    }
+    ok += c.status == ClusterStatus::kAccepted;
+  }
+  EXPECT_EQ(partial, 1);
+  EXPECT_EQ(ok, 1);
+}
+
+TEST(Pipeline, ShortWideAndSmallClustersAreRejected) {
+  test::Scene s;
+  s.ground(kCam, -1.3f, 1.3f, 1.8f, 3.4f, 0.02f);
+  s.cylinder(kCam, -0.8f, 2.4f, 0.12f, 1.0f, 0.015f);     // shorter than 1.25 m
+  // Six touching columns in a zig-zag (no vertical plane): one cluster 1.5 m wide, 1.35 m tall.
+  for (int k = 0; k < 6; ++k) s.cylinder(kCam, -0.35f + 0.25f * k, k % 2 ? 3.3f : 3.1f, 0.15f, 1.35f, 0.015f);
+  s.cylinder(kCam, -0.2f, 2.2f, 0.06f, 0.3f, 0.015f);      // a few points only
+  s.finish();
+  const Result r = Pipeline(Config()).process(s.cloud);
+  EXPECT_EQ(r.accepted(), 0u);
+  bool short_seen = false, wide_seen = false, small_seen = false;
+  for (const auto& c : r.clusters) {
+    if (c.status == ClusterStatus::kTooShort && c.centroid.x() < -0.6) short_seen = true;
+    if (c.status == ClusterStatus::kWiderThanTall && c.centroid.x() > 0.2) wide_seen = true;
+    if (c.status == ClusterStatus::kTooFewPoints) small_seen = true;
+  }
+  EXPECT_TRUE(short_seen);
+  EXPECT_TRUE(wide_seen);
+  EXPECT_TRUE(small_seen);
+  // The checks can be switched off one by one.
+  Config c;
+  c.checks.taller_than_wide = false;
+  c.checks.min_height = 0.9;
+  const Result r2 = Pipeline(c).process(s.cloud);
+  EXPECT_EQ(r2.accepted(), 2u);
+}
+
+TEST(Pipeline, GravityAxisMeasuresTrueHeightWithATiltedCamera) {
+  const double pitch = 20.0;
+  const test::Scene s = twoTrees(pitch);
+  Config c;
+  c.roi.half_angle_y_deg = 50.0;
+  c.height.reference = HeightReference::kPlane;
+  c.height.axis = HeightAxis::kGravity;
+  c.height.pitch_deg = pitch;
+  const Result r = Pipeline(c).process(s.cloud);
+  auto trees = accepted(r);
+  ASSERT_EQ(trees.size(), 2u);
+  EXPECT_NEAR(trees[0]->height, 1.6, 0.03);
+  EXPECT_NEAR(trees[1]->height, 2.0, 0.03);
+  // The same up vector given by the frame (as the nodelet does from tf).
+  c.height.pitch_deg = 0.0;
+  FrameInfo f;
+  f.has_up = true;
+  f.up = upFromPitch(pitch);
+  const Result r2 = Pipeline(c).process(s.cloud, f);
+  trees = accepted(r2);
+  ASSERT_EQ(trees.size(), 2u);
+  EXPECT_NEAR(trees[1]->height, 2.0, 0.03);
+  // The paper's measure (extent along the camera's Y + 0.30 m): right with a level camera, off
+  // with the tilted one; along gravity it is right again.
+  Config paper;
+  paper.roi.half_angle_y_deg = 50.0;
+  const auto level = accepted(Pipeline(paper).process(twoTrees().cloud));
+  const auto tilted = accepted(Pipeline(paper).process(s.cloud));
+  paper.height.axis = HeightAxis::kGravity;
+  paper.height.pitch_deg = pitch;
+  const auto fixed = accepted(Pipeline(paper).process(s.cloud));
+  ASSERT_EQ(level.size(), 2u);
+  ASSERT_EQ(tilted.size(), 2u);
+  ASSERT_EQ(fixed.size(), 2u);
+  EXPECT_GT(std::fabs(tilted[1]->height - level[1]->height), 0.05);
+  EXPECT_NEAR(fixed[1]->height, level[1]->height, 0.02);
+}
+
+TEST(Pipeline, FastConfigurationGivesTheSameTrees) {
+  const test::Scene s = twoTrees();
+  const Result a = Pipeline(Config()).process(s.cloud);
+  const Result b = Pipeline(Config::fast()).process(s.cloud);
+  const auto ta = accepted(a), tb = accepted(b);
+  ASSERT_EQ(ta.size(), 2u);
+  ASSERT_EQ(tb.size(), 2u);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_LT((ta[i]->centroid - tb[i]->centroid).norm(), 0.02);
+    EXPECT_NEAR(ta[i]->height, tb[i]->height, 0.01);
+  }
+  EXPECT_EQ(b.stages.front().name, "nan_roi");
+}
+
+TEST(Pipeline, EveryStageCanBeSwitchedOffAndEmptyInputIsFine) {
+  const test::Scene s = twoTrees();
+  Config c;
+  c.voxel.enabled = c.outliers.enabled = c.mls.enabled = c.ground.enabled = false;
+  const Result r = Pipeline(c).process(s.cloud);
+  EXPECT_FALSE(r.ground_found);
+  EXPECT_EQ(r.stages.size(), 5u);  // nan, roi, ground (nothing removed), clustering, checks
+  Cloud empty;
+  for (const Config& cfg : {Config(), Config::fast()}) {
+    const Result e = Pipeline(cfg).process(empty);
+    EXPECT_EQ(e.clusters.size(), 0u);
+  }
+}
+
+TEST(Pipeline, KeepsStageCloudsOnRequest) {
+  const test::Scene s = twoTrees();
+  const Result r = Pipeline(Config()).process(s.cloud, FrameInfo(), true);
+  for (const char* name : {"voxel", "roi", "outliers", "mls"}) EXPECT_TRUE(r.stage_clouds.count(name)) << name;
+  const Result r2 = Pipeline(Config()).process(s.cloud);
+  EXPECT_TRUE(r2.stage_clouds.empty());
+}
