@@ -90,23 +90,28 @@ def unit_test_dirs():
 
 
 def run_pytest(tally, args):
+    """One pytest process per package: test modules of different packages may share names."""
     dirs = unit_test_dirs()
     if not dirs:
         print("[pytest]  no Python unit tests found")
         return
-    xml = os.path.join(RESULTS, "pytest.xml")
-    log = os.path.join(RESULTS, "pytest.log")
-    cmd = [sys.executable if args.python is None else args.python, "-m", "pytest", "-q",
-           "-p", "no:cacheprovider", "--junitxml", xml] + dirs
-    rc = run(cmd, log)
-    before = tally.failed
-    if os.path.exists(xml):
-        p, f, s = tally.add_file(xml)
-        print("[pytest]  %d passed, %d failed, %d skipped (log: %s)"
-              % (p, f, s, os.path.relpath(log, ROOT)))
-    # pytest: 0 all passed, 1 some failed, 5 none collected; anything else is a runner error
-    if rc not in (0, 1) or (rc == 1 and tally.failed == before):
-        tally.add_failure("pytest exited %d (see %s)" % (rc, log))
+    for d in dirs:
+        pkg = os.path.basename(os.path.dirname(os.path.dirname(d)))
+        xml = os.path.join(RESULTS, "pytest-%s.xml" % pkg)
+        log = os.path.join(RESULTS, "pytest-%s.log" % pkg)
+        if os.path.exists(xml):
+            os.unlink(xml)
+        start = time.time()
+        rc = run([args.python, "-m", "pytest", "-q", "-p", "no:cacheprovider", "--junitxml", xml, d], log)
+        before = tally.failed
+        p = f = s = 0
+        if os.path.exists(xml):
+            p, f, s = tally.add_file(xml)
+        print("[pytest]  %-40s %d passed, %d failed, %d skipped  %.0f s"
+              % (os.path.relpath(d, ROOT), p, f, s, time.time() - start))
+        # pytest: 0 all passed, 1 some failed, 5 none collected; anything else is a runner error
+        if rc not in (0, 1) or (rc == 1 and tally.failed == before):
+            tally.add_failure("pytest %s exited %d (see %s)" % (os.path.relpath(d, ROOT), rc, log))
 
 
 def rostest_files():

@@ -1,5 +1,17 @@
 cmake_minimum_required(VERSION 3.10)
 project(orchard_yolo)
-# Placeholder until the package is built out (see README.md): a valid, empty catkin package.
-find_package(catkin REQUIRED COMPONENTS orchard_msgs)
-catkin_package(CATKIN_DEPENDS orchard_msgs)
+
+# One dependency list for find_package and catkin_package (STYLE.md point 11).
+set(YOLO_DEPS orchard_msgs rospy sensor_msgs std_msgs geometry_msgs tf2_ros)
+find_package(catkin REQUIRED COMPONENTS ${YOLO_DEPS})
+catkin_python_setup()
+catkin_package(CATKIN_DEPENDS ${YOLO_DEPS})
+
+file(GLOB YOLO_NODES ${PROJECT_SOURCE_DIR}/nodes/*)
+catkin_install_python(PROGRAMS ${YOLO_NODES} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY cfg config launch weights DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(roslaunch REQUIRED)
+  roslaunch_add_file_check(launch)
+endif()

@@ -1,6 +1,7 @@
 #include "orchard_mapping/scan_insertion.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -19,6 +20,8 @@ std::string InsertionConfig::validate() const
 }
 
 // ---- KeySet ------------------------------------------------------------------------------------
+constexpr std::uint64_t LocalVoxelSet::kMaxBits;
+constexpr std::uint64_t KeySet::kEmpty;
 KeySet::KeySet()
 {
   table_.assign(1u << 12, kEmpty);
@@ -201,6 +204,257 @@ void batchUpdate(octomap::OcTree& tree, std::vector<KeyUpdate>& updates)
 }
 
 // ---- fast insertion ----------------------------------------------------------------------------
+namespace
+{
+double since(std::chrono::steady_clock::time_point& t)
+{
+  const auto now = std::chrono::steady_clock::now();
+  const double s = std::chrono::duration<double>(now - t).count();
+  t = now;
+  return s;
+}
+
+// OcTreeBaseImpl::coordToKeyChecked, inlined: floor(coordinate / resolution) + 2^15 in double, as
+// octomap computes it (so the keys are the same), without a library call per coordinate.
+inline bool keyOf(double inv_resolution, float x, float y, float z, octomap::OcTreeKey& key)
+{
+  const double c[3] = { inv_resolution * x, inv_resolution * y, inv_resolution * z };
+  for (int i = 0; i < 3; ++i)
+  {
+    if (!(c[i] > -32768.0 && c[i] < 32767.0))
+      return false;
+    int k = static_cast<int>(c[i]);
+    k -= (c[i] < k);  // floor
+    key[i] = static_cast<octomap::key_type>(k + 32768);
+  }
+  return true;
+}
+}  // namespace
+
+bool LocalVoxelSet::reset(const octomap::OcTreeKey& centre, int radius)
+{
+  if (radius < 1)
+    return false;
+  const std::uint64_t side = 2 * static_cast<std::uint64_t>(radius) + 1;
+  if (side * side * side > kMaxBits)
+    return false;
+  for (int i = 0; i < 3; ++i)
+    if (static_cast<int>(centre[i]) - radius < 0 || static_cast<int>(centre[i]) + radius > 0xffff)
+      return false;  // the cube would leave the key range: use a KeySet instead
+  const std::size_t words = static_cast<std::size_t>((side * side * side + 63) / 64);
+  if (side_ == side && bits_.size() == words)
+  {
+    // Same cube size: clear the words the last scan touched only (sparse), or all (dense).
+    if (keys_.size() * 4 < words)
+      for (std::uint64_t p : keys_)
+        bits_[index(KeySet::unpack(p)) >> 6] = 0;
+    else
+      std::fill(bits_.begin(), bits_.end(), 0);
+  }
+  else
+    bits_.assign(words, 0);
+  side_ = side;
+  for (int i = 0; i < 3; ++i)
+    base_[i] = static_cast<int>(centre[i]) - radius;
+  keys_.clear();
+  return true;
+}
+
+// ScanInserter's three phases for one set type (KeySet: any range; LocalVoxelSet: a bitmap of the
+// cube the sensor's max_range reaches, much more cache friendly than hashing every ray step).
+template <class Set>
+struct ScanSets
+{
+  Set& occupied;
+  Set& far_ends;
+  Set& free;
+  std::vector<octomap::point3d>& occupied_ends;  // ray target of each occupied key, in insertion order
+
+  void castRay(const octomap::OcTree& tree, const octomap::point3d& origin, const octomap::OcTreeKey& key_origin,
+               const octomap::OcTreeKey& key_end, const octomap::point3d& end, InsertionStats& stats)
+  {
+    // Amanatides & Woo 3D DDA, step for step as OcTreeBaseImpl::computeRayKeys (so a ray visits the
+    // same voxels), writing straight into the free set instead of a KeyRay.
+    if (key_origin == key_end)
+      return;
+    free.insert(key_origin);
+    octomap::point3d direction = end - origin;
+    const float length = static_cast<float>(direction.norm());
+    direction /= length;
+    const double resolution = tree.getResolution();
+    int step[3];
+    double t_max[3], t_delta[3];
+    octomap::OcTreeKey current = key_origin;
+    for (unsigned i = 0; i < 3; ++i)
+    {
+      if (direction(i) > 0.0)
+        step[i] = 1;
+      else if (direction(i) < 0.0)
+        step[i] = -1;
+      else
+        step[i] = 0;
+      if (step[i] != 0)
+      {
+        double border = tree.keyToCoord(current[i]);
+        border += static_cast<float>(step[i] * resolution * 0.5);
+        t_max[i] = (border - origin(i)) / direction(i);
+        t_delta[i] = resolution / std::fabs(direction(i));
+      }
+      else
+      {
+        t_max[i] = std::numeric_limits<double>::max();
+        t_delta[i] = std::numeric_limits<double>::max();
+      }
+    }
+    while (true)
+    {
+      unsigned dim;
+      if (t_max[0] < t_max[1])
+        dim = t_max[0] < t_max[2] ? 0 : 2;
+      else
+        dim = t_max[1] < t_max[2] ? 1 : 2;
+      const int next = static_cast<int>(current[dim]) + step[dim];
+      if (next < 0 || next > 0xffff)
+      {
+        ++stats.out_of_map;
+        return;
+      }
+      current[dim] = static_cast<octomap::key_type>(next);
+      t_max[dim] += t_delta[dim];
+      if (current == key_end)
+        return;
+      if (std::min(std::min(t_max[0], t_max[1]), t_max[2]) > length)
+        return;  // overshot the end point (rounding): stop as computeRayKeys does
+      free.insert(current);
+    }
+  }
+
+  template <bool kTransform>
+  void run(octomap::OcTree& tree, const float* xyz, std::size_t n, std::size_t stride, const RigidTransform& T,
+           float min_z, float max_z, const octomap::point3d& origin, const octomap::OcTreeKey& key_origin,
+           double max_range, std::vector<KeyUpdate>& updates, InsertionStats& stats)
+  {
+    const bool limited = max_range > 0.0;
+    const float max_range_sq = static_cast<float>(max_range * max_range);
+
+    // 1. End voxels: occupied (point within range) or far (ray clipped at max_range).
+    auto clock = std::chrono::steady_clock::now();
+    const double inv_res = 1.0 / tree.getResolution();
+    octomap::OcTreeKey key, last(0, 0, 0);
+    bool have_last = false;
+    occupied_ends.clear();
+    bool run_open = false;
+    octomap::point3d run_sum;
+    std::size_t run_n = 0;
+    auto closeRun = [&]() {
+      if (run_open)
+        occupied_ends.back() = run_sum * (1.0f / static_cast<float>(run_n));
+      run_open = false;
+    };
+    const float ox = origin.x(), oy = origin.y(), oz = origin.z();
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      const float* q = xyz + i * stride;
+      if (!std::isfinite(q[0] + q[1] + q[2]))  // NaN or Inf in any coordinate
+      {
+        ++stats.nonfinite;
+        continue;
+      }
+      float p[3];
+      if (kTransform)
+      {
+        p[2] = T.r[6] * q[0] + T.r[7] * q[1] + T.r[8] * q[2] + T.t[2];
+        if (p[2] < min_z || p[2] > max_z)
+        {
+          ++stats.filtered;
+          continue;
+        }
+        p[0] = T.r[0] * q[0] + T.r[1] * q[1] + T.r[2] * q[2] + T.t[0];
+        p[1] = T.r[3] * q[0] + T.r[4] * q[1] + T.r[5] * q[2] + T.t[1];
+      }
+      else
+      {
+        p[0] = q[0];
+        p[1] = q[1];
+        p[2] = q[2];
+      }
+      const float dx = p[0] - ox, dy = p[1] - oy, dz = p[2] - oz;
+      const float d2 = dx * dx + dy * dy + dz * dz;
+      if (limited && d2 > max_range_sq)
+      {
+        ++stats.beyond_range;
+        const float f = static_cast<float>(max_range) / std::sqrt(d2);
+        if (!keyOf(inv_res, ox + dx * f, oy + dy * f, oz + dz * f, key))
+        {
+          ++stats.out_of_map;
+          continue;
+        }
+        far_ends.insert(key);
+        continue;
+      }
+      if (!keyOf(inv_res, p[0], p[1], p[2], key))
+      {
+        ++stats.out_of_map;
+        continue;
+      }
+      if (have_last && key == last)
+      {
+        // Neighbouring pixels mostly end in the same voxel: one ray, to the mean of the run of
+        // points that first reached the voxel (closer to octomap_server's rays than its centre).
+        if (run_open)
+        {
+          run_sum += octomap::point3d(p[0], p[1], p[2]);
+          ++run_n;
+        }
+        continue;
+      }
+      closeRun();
+      last = key;
+      have_last = true;
+      if (occupied.insert(key))
+      {
+        occupied_ends.push_back(octomap::point3d(p[0], p[1], p[2]));
+        run_open = true;
+        run_sum = occupied_ends.back();
+        run_n = 1;
+      }
+    }
+    closeRun();
+    stats.end_voxels = occupied.size() + far_ends.size();
+    stats.seconds_keys = since(clock);
+
+    // 2. One ray per end voxel.
+    for (std::size_t i = 0; i < occupied.keys().size(); ++i)
+    {
+      const octomap::OcTreeKey k = KeySet::unpack(occupied.keys()[i]);
+      castRay(tree, origin, key_origin, k, occupied_ends[i], stats);
+    }
+    for (std::uint64_t packed : far_ends.keys())
+    {
+      const octomap::OcTreeKey k = KeySet::unpack(packed);
+      castRay(tree, origin, key_origin, k, tree.keyToCoord(k), stats);
+    }
+    stats.seconds_rays = since(clock);
+
+    // 3. Updates: misses for free voxels not seen occupied in this scan, hits for occupied ones.
+    const float hit = tree.getProbHitLog(), miss = tree.getProbMissLog();
+    updates.clear();
+    updates.reserve(free.size() + occupied.size());
+    for (std::uint64_t packed : free.keys())
+    {
+      const octomap::OcTreeKey k = KeySet::unpack(packed);
+      if (!occupied.contains(k))
+        updates.push_back(KeyUpdate{ mortonCode(k), miss });
+    }
+    stats.free_keys = updates.size();
+    for (std::uint64_t packed : occupied.keys())
+      updates.push_back(KeyUpdate{ mortonCode(KeySet::unpack(packed)), hit });
+    stats.occupied_keys = occupied.size();
+    batchUpdate(tree, updates);
+    stats.seconds_update = since(clock);
+  }
+};
+
 ScanInserter::ScanInserter(const InsertionConfig& config) : config_(config)
 {
 }
@@ -213,143 +467,50 @@ InsertionStats ScanInserter::insert(octomap::OcTree& tree, const octomap::Pointc
   return insert(tree, &points[0](0), points.size(), sizeof(octomap::point3d) / sizeof(float), origin);
 }
 
-void ScanInserter::castRay(const octomap::OcTree& tree, const octomap::point3d& origin,
-                           const octomap::OcTreeKey& key_origin, const octomap::OcTreeKey& key_end,
-                           InsertionStats& stats)
-{
-  // Amanatides & Woo 3D DDA, step for step as OcTreeBaseImpl::computeRayKeys (so a ray visits the
-  // same voxels), writing straight into the free set instead of a KeyRay.
-  if (key_origin == key_end)
-    return;
-  free_.insert(KeySet::pack(key_origin));
-  const octomap::point3d end = tree.keyToCoord(key_end);
-  octomap::point3d direction = end - origin;
-  const float length = static_cast<float>(direction.norm());
-  direction /= length;
-  const double resolution = tree.getResolution();
-  int step[3];
-  double t_max[3], t_delta[3];
-  octomap::OcTreeKey current = key_origin;
-  for (unsigned i = 0; i < 3; ++i)
-  {
-    if (direction(i) > 0.0)
-      step[i] = 1;
-    else if (direction(i) < 0.0)
-      step[i] = -1;
-    else
-      step[i] = 0;
-    if (step[i] != 0)
-    {
-      double border = tree.keyToCoord(current[i]);
-      border += static_cast<float>(step[i] * resolution * 0.5);
-      t_max[i] = (border - origin(i)) / direction(i);
-      t_delta[i] = resolution / std::fabs(direction(i));
-    }
-    else
-    {
-      t_max[i] = std::numeric_limits<double>::max();
-      t_delta[i] = std::numeric_limits<double>::max();
-    }
-  }
-  while (true)
-  {
-    unsigned dim;
-    if (t_max[0] < t_max[1])
-      dim = t_max[0] < t_max[2] ? 0 : 2;
-    else
-      dim = t_max[1] < t_max[2] ? 1 : 2;
-    const int next = static_cast<int>(current[dim]) + step[dim];
-    if (next < 0 || next > 0xffff)
-    {
-      ++stats.out_of_map;
-      return;
-    }
-    current[dim] = static_cast<octomap::key_type>(next);
-    t_max[dim] += t_delta[dim];
-    if (current == key_end)
-      return;
-    if (std::min(std::min(t_max[0], t_max[1]), t_max[2]) > length)
-      return;  // overshot the end point (rounding): stop as computeRayKeys does
-    free_.insert(KeySet::pack(current));
-  }
-}
-
 InsertionStats ScanInserter::insert(octomap::OcTree& tree, const float* xyz, std::size_t n, std::size_t stride,
                                     const octomap::point3d& origin)
 {
+  return insertImpl<false>(tree, xyz, n, stride, RigidTransform(), -std::numeric_limits<float>::max(),
+                           std::numeric_limits<float>::max(), origin);
+}
+
+InsertionStats ScanInserter::insert(octomap::OcTree& tree, const float* xyz_sensor, std::size_t n, std::size_t stride,
+                                    const RigidTransform& T, float min_z, float max_z)
+{
+  return insertImpl<true>(tree, xyz_sensor, n, stride, T, min_z, max_z, octomap::point3d(T.t[0], T.t[1], T.t[2]));
+}
+
+template <bool kTransform>
+InsertionStats ScanInserter::insertImpl(octomap::OcTree& tree, const float* xyz, std::size_t n, std::size_t stride,
+                                        const RigidTransform& T, float min_z, float max_z,
+                                        const octomap::point3d& origin)
+{
   InsertionStats stats;
   stats.points = n;
-  occupied_.clear();
-  far_ends_.clear();
-  free_.clear();
-
   octomap::OcTreeKey key_origin;
   if (!tree.coordToKeyChecked(origin, key_origin))
   {
     stats.out_of_map = n;
     return stats;
   }
+  // Every voxel of a scan lies within max_range (plus the half diagonal of the end voxel) of the
+  // origin: with a limited range, bitmaps of that cube replace the hash sets.
   const double max_range = config_.max_range;
-  const bool limited = max_range > 0.0;
-  const float max_range_sq = static_cast<float>(max_range * max_range);
-
-  // 1. End voxels: occupied (point within range) or far (ray clipped at max_range).
-  std::uint64_t last_occupied = ~std::uint64_t(0);
-  octomap::OcTreeKey key;
-  for (std::size_t i = 0; i < n; ++i)
+  const int radius = max_range > 0.0 ? static_cast<int>(std::ceil(max_range / tree.getResolution())) + 2 : 0;
+  if (max_range > 0.0 && local_occupied_.reset(key_origin, radius) && local_far_.reset(key_origin, radius) &&
+      local_free_.reset(key_origin, radius))
   {
-    const float* p = xyz + i * stride;
-    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
-    {
-      ++stats.nonfinite;
-      continue;
-    }
-    const float dx = p[0] - origin.x(), dy = p[1] - origin.y(), dz = p[2] - origin.z();
-    const float d2 = dx * dx + dy * dy + dz * dz;
-    if (limited && d2 > max_range_sq)
-    {
-      ++stats.beyond_range;
-      const float f = static_cast<float>(max_range) / std::sqrt(d2);
-      if (!tree.coordToKeyChecked(octomap::point3d(origin.x() + dx * f, origin.y() + dy * f, origin.z() + dz * f),
-                                  key))
-      {
-        ++stats.out_of_map;
-        continue;
-      }
-      far_ends_.insert(KeySet::pack(key));
-      continue;
-    }
-    if (!tree.coordToKeyChecked(octomap::point3d(p[0], p[1], p[2]), key))
-    {
-      ++stats.out_of_map;
-      continue;
-    }
-    const std::uint64_t packed = KeySet::pack(key);
-    if (packed == last_occupied)
-      continue;  // neighbouring pixels mostly end in the same voxel
-    last_occupied = packed;
-    occupied_.insert(packed);
+    ScanSets<LocalVoxelSet> sets{ local_occupied_, local_far_, local_free_, occupied_ends_ };
+    sets.run<kTransform>(tree, xyz, n, stride, T, min_z, max_z, origin, key_origin, max_range, updates_, stats);
   }
-  stats.end_voxels = occupied_.size() + far_ends_.size();
-
-  // 2. One ray per end voxel.
-  for (std::uint64_t packed : occupied_.keys())
-    castRay(tree, origin, key_origin, KeySet::unpack(packed), stats);
-  for (std::uint64_t packed : far_ends_.keys())
-    castRay(tree, origin, key_origin, KeySet::unpack(packed), stats);
-
-  // 3. Updates: misses for free voxels not seen occupied in this scan, hits for occupied ones.
-  const float hit = tree.getProbHitLog(), miss = tree.getProbMissLog();
-  updates_.clear();
-  updates_.reserve(free_.size() + occupied_.size());
-  for (std::uint64_t packed : free_.keys())
-    if (!occupied_.contains(packed))
-      updates_.push_back(KeyUpdate{ mortonCode(KeySet::unpack(packed)), miss });
-  stats.free_keys = updates_.size();
-  for (std::uint64_t packed : occupied_.keys())
-    updates_.push_back(KeyUpdate{ mortonCode(KeySet::unpack(packed)), hit });
-  stats.occupied_keys = occupied_.size();
-  batchUpdate(tree, updates_);
+  else
+  {
+    occupied_.clear();
+    far_ends_.clear();
+    free_.clear();
+    ScanSets<KeySet> sets{ occupied_, far_ends_, free_, occupied_ends_ };
+    sets.run<kTransform>(tree, xyz, n, stride, T, min_z, max_z, origin, key_origin, max_range, updates_, stats);
+  }
   return stats;
 }
 

@@ -104,7 +104,7 @@ std::string planScouting(const ScoutingField& field, const ScoutingConfig& confi
   const double altitude = field.tallest_tree + config.clearance;
   const double step = stepLength(config.fov_horizontal_deg, config.gimbal_angle_deg, altitude, field.tallest_tree);
   // Validated inputs make step > 0; guard anyway so no caller can ever loop on a zero step.
-  if (!(step > 1e-6) || !std::isfinite(step))
+  if (!(step > 0.0) || !std::isfinite(step))
   {
     std::ostringstream s;
     s << "step length " << step << " m from eq. 1 is not a positive finite number";

@@ -10,7 +10,8 @@
 //
 // Centre of a tree (centre_method):
 //  * "bbox": centre of the cluster's bounding box, the paper's definition;
-//  * "top":  centroid of the voxels within top_band of the crown's highest voxel (the leader tip);
+//  * "top":  centroid of the columns whose highest voxel is within top_band of the crown's highest
+//            voxel and which connect to it: the middle of the crown top (the leader tip);
 //  * "stem": centroid of the trunk voxels under the crown (needs the trunk in the map: a view from
 //            the side, e.g. the lane pass; a view from the scouting altitude does not reach it);
 //  * "auto": stem where the trunk is mapped, else top.
@@ -39,15 +40,18 @@ struct LocalisationConfig
   std::size_t min_cluster_voxels = 30;  ///< smaller clusters are noise, [1, 1e9]
   double min_tree_height = 1.0;        ///< m above ground_z, [0, 100]: lower clusters are not trees
   double min_tree_separation = 1.0;    ///< m, (0, 100]: crown tops closer than this are one tree
+  double top_local_radius = 0.3;       ///< m, (0, 10]: a crown top is the highest column this close
   // Centre of a tree.
   std::string centre_method = "auto";  ///< bbox (paper) | top | stem | auto
-  double top_band = 0.1;               ///< m, (0, 10]: voxels this far below the highest one form the top
-  double top_radius = 0.2;             ///< m, (0, 10]: ... and this close to it horizontally
+  double top_band = 0.1;               ///< m, (0, 10]: columns reaching this close to the highest voxel form the top
+  double top_radius = 1.0;             ///< m, (0, 10]: ... when this close to the highest column
   double stem_min_z = 0.05;            ///< m above ground_z: trunk band bottom (above the ground voxels)
   double stem_max_z = 0.9;             ///< m above ground_z: trunk band top (first scaffolds)
   double stem_search_radius = 0.4;     ///< m, (0, 10]: trunk searched this close to the crown estimate
-  std::size_t stem_min_levels = 6;     ///< distinct voxel heights a trunk column must span, [1, 1000]
-  double stem_radius = 0.06;           ///< m, (0, 1]: voxels averaged around the trunk column
+  double stem_min_height = 0.5;        ///< m, (0, 10]: vertical extent of voxels a trunk column must span
+  double stem_base_max_z = 0.35;       ///< m above ground_z, (stem_min_z, stem_max_z]: ... reaching below this
+                                       ///< (from the scouting altitude nothing below ~0.45 m is in range)
+  double stem_radius = 0.1;            ///< m, (0, 1]: trunk voxels averaged in this disc (mean shift)
   // Rows (sec. 4.3: rows are farther apart than neighbouring trees).
   double row_tolerance = 1.0;  ///< m, (0, 100]: trees within this distance across the rows share a row
 

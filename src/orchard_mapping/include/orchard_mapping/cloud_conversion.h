@@ -1,0 +1,44 @@
+// sensor_msgs/PointCloud2 -> points in the map frame, with the validity checks of the message.
+// Written once here for every node of the package (STYLE.md: point cloud plumbing once); no
+// master needed, so the gtests exercise it directly.
+#pragma once
+
+#include <cstddef>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <sensor_msgs/PointCloud2.h>
+
+#include "orchard_mapping/scan_insertion.h"  // RigidTransform
+
+namespace orchard_mapping
+{
+struct CloudFilter
+{
+  double min_z = -std::numeric_limits<double>::max();  ///< pointcloud_min_z, map frame (m)
+  double max_z = std::numeric_limits<double>::max();   ///< pointcloud_max_z
+};
+
+struct CloudStats
+{
+  std::size_t points = 0;     ///< width * height
+  std::size_t nonfinite = 0;  ///< NaN / Inf points (invalid pixels of an organized cloud)
+  std::size_t filtered = 0;   ///< outside [min_z, max_z] in the map frame
+  std::size_t kept = 0;
+};
+
+/// "" when the message can be read: non-empty, x/y/z FLOAT32 or FLOAT64 fields inside point_step,
+/// row_step >= width * point_step, data size >= row_step * height, little-endian. Else the reason.
+std::string checkCloud(const sensor_msgs::PointCloud2& cloud);
+
+/// True when x, y, z are consecutive FLOAT32 fields and the rows have no padding, so the data can
+/// be read in place as floats: *xyz = first x, *stride = point_step / 4 (call checkCloud first).
+bool denseFloatXYZ(const sensor_msgs::PointCloud2& cloud, const float** xyz, std::size_t* stride);
+
+/// Transforms the finite points inside the z filter into *xyz (3 floats per point, cleared
+/// first). Returns "" or the reason the cloud is unusable (checkCloud's, or no finite point).
+std::string cloudToMap(const sensor_msgs::PointCloud2& cloud, const RigidTransform& T_map_sensor,
+                       const CloudFilter& filter, std::vector<float>* xyz, CloudStats* stats);
+
+}  // namespace orchard_mapping

@@ -1,0 +1,99 @@
+// The mapping node (paper section 4.2) in the style of octomap_server: one class taking
+// (nh, private_nh), shared by the node executable and the nodelet. The occupancy map itself is
+// liboctomap's OcTree; clouds go in through ScanInserter (scan_insertion.h).
+#pragma once
+
+#include <cstddef>
+#include <limits>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <octomap/OcTree.h>
+#include <ros/ros.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+
+#include <orchard_msgs/ResetMap.h>
+#include <orchard_msgs/SaveMap.h>
+
+#include "orchard_mapping/map_queries.h"
+#include "orchard_mapping/scan_insertion.h"
+
+namespace orchard_mapping
+{
+/// Parameters (octomap_server's names; see config/octomap_server.yaml for types, units, defaults).
+struct OctomapServerConfig
+{
+  std::string frame_id = "map";
+  double resolution = 0.05;
+  double max_range = 3.0;  // sensor_model/max_range
+  double prob_hit = 0.7;   // sensor_model/hit
+  double prob_miss = 0.4;  // sensor_model/miss
+  double thres_min = 0.12;  // sensor_model/min
+  double thres_max = 0.97;  // sensor_model/max
+  double pointcloud_min_z = -std::numeric_limits<double>::max();
+  double pointcloud_max_z = std::numeric_limits<double>::max();
+  double occupancy_min_z = -std::numeric_limits<double>::max();
+  double occupancy_max_z = std::numeric_limits<double>::max();
+  bool filter_speckles = false;
+  bool latch = true;
+  bool centers_at_resolution = true;
+  double color_factor = 0.8;
+  double publish_period = 1.0;  // s; 0 = after every cloud (octomap_server)
+  double tf_timeout = 0.2;      // s
+  int queue_size = 5;
+  std::string map_file;
+
+  std::string validate() const;
+};
+
+OctomapServerConfig readOctomapServerConfig(const ros::NodeHandle& private_nh);
+
+class OctomapServer
+{
+public:
+  OctomapServer(ros::NodeHandle nh, ros::NodeHandle private_nh);
+
+  /// Counters of what the node did since it started.
+  struct Counters
+  {
+    std::size_t clouds_inserted = 0, clouds_dropped_malformed = 0, clouds_dropped_tf = 0;
+    std::size_t clouds_without_points = 0;  // well formed, every point NaN (nothing within range)
+    std::size_t points_inserted = 0;
+    double insert_seconds = 0.0;  // insertion (conversion + ray casting + update) wall time
+  };
+  const Counters& counters() const { return counters_; }
+
+private:
+  void cloudCallback(const sensor_msgs::PointCloud2::ConstPtr& cloud);
+  void publishTimer(const ros::TimerEvent&);
+  void publishAll(const ros::Time& stamp);
+  bool saveMap(orchard_msgs::SaveMap::Request& req, orchard_msgs::SaveMap::Response& res);
+  bool resetMap(orchard_msgs::ResetMap::Request& req, orchard_msgs::ResetMap::Response& res);
+  bool clearBbx(orchard_msgs::ResetMap::Request& req, orchard_msgs::ResetMap::Response& res);
+  bool loadMap(const std::string& filename, std::string* error);
+  void applySensorModel();
+
+  ros::NodeHandle nh_, pnh_;
+  OctomapServerConfig config_;
+  std::unique_ptr<octomap::OcTree> tree_;
+  ScanInserter inserter_;
+  std::mutex mutex_;
+  tf2_ros::Buffer tf_buffer_;
+  tf2_ros::TransformListener tf_listener_;
+  ros::Subscriber cloud_sub_;
+  ros::Publisher binary_pub_, centers_pub_, markers_pub_, projected_pub_;
+  ros::ServiceServer save_srv_, reset_srv_, clear_srv_;
+  ros::Timer publish_timer_;
+  bool map_changed_ = true;
+  std::vector<float> xyz_;
+  Counters counters_;
+  ros::WallTime last_summary_;
+  std::size_t summary_clouds_ = 0;
+  double summary_seconds_ = 0.0;
+};
+
+}  // namespace orchard_mapping

@@ -1,0 +1,1 @@
+"""orchard_mapping: Python helpers of the scout-and-map mission (evaluation, plots)."""

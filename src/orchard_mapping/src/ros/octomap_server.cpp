@@ -1,0 +1,498 @@
+#include "orchard_mapping/octomap_server.h"
+
+#include <cmath>
+#include <sstream>
+
+#include <geometry_msgs/TransformStamped.h>
+#include <nav_msgs/OccupancyGrid.h>
+#include <octomap/AbstractOcTree.h>
+#include <orchard_msgs/Octomap.h>
+#include <sensor_msgs/point_cloud2_iterator.h>
+#include <tf2/exceptions.h>
+#include <tf2/LinearMath/Matrix3x3.h>
+#include <tf2/LinearMath/Quaternion.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include "orchard_mapping/cloud_conversion.h"
+
+namespace orchard_mapping
+{
+namespace
+{
+std::string prob(const char* name, double v, double lo, double hi)
+{
+  if (std::isfinite(v) && v > lo && v < hi)
+    return "";
+  std::ostringstream s;
+  s << name << " = " << v << " is outside (" << lo << ", " << hi << ")";
+  return s.str();
+}
+
+bool endsWith(const std::string& s, const std::string& suffix)
+{
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+}  // namespace
+
+std::string OctomapServerConfig::validate() const
+{
+  if (frame_id.empty())
+    return "frame_id is empty";
+  if (!(std::isfinite(resolution) && resolution >= 0.001 && resolution <= 10.0))
+  {
+    std::ostringstream s;
+    s << "resolution = " << resolution << " m is outside [0.001, 10]";
+    return s.str();
+  }
+  if (!std::isfinite(max_range))
+    return "sensor_model/max_range is not finite (<= 0 = unlimited)";
+  std::string e;
+  if (!(e = prob("sensor_model/hit", prob_hit, 0.5, 1.0)).empty())
+    return e;
+  if (!(e = prob("sensor_model/miss", prob_miss, 0.0, 0.5)).empty())
+    return e;
+  if (!(e = prob("sensor_model/min", thres_min, 0.0, 1.0)).empty())
+    return e;
+  if (!(e = prob("sensor_model/max", thres_max, thres_min, 1.0)).empty())
+    return e;
+  if (!(pointcloud_min_z < pointcloud_max_z))
+    return "pointcloud_min_z must be below pointcloud_max_z";
+  if (!(occupancy_min_z < occupancy_max_z))
+    return "occupancy_min_z must be below occupancy_max_z";
+  if (!(std::isfinite(color_factor) && color_factor >= 0.0 && color_factor <= 1.0))
+    return "color_factor is outside [0, 1]";
+  if (!(std::isfinite(publish_period) && publish_period >= 0.0))
+    return "publish_period must be >= 0 s (0 = after every cloud)";
+  if (!(std::isfinite(tf_timeout) && tf_timeout >= 0.0 && tf_timeout <= 10.0))
+    return "tf_timeout is outside [0, 10] s";
+  if (queue_size < 1 || queue_size > 1000)
+    return "queue_size is outside [1, 1000]";
+  return "";
+}
+
+OctomapServerConfig readOctomapServerConfig(const ros::NodeHandle& p)
+{
+  OctomapServerConfig c;
+  p.param("frame_id", c.frame_id, c.frame_id);
+  p.param("resolution", c.resolution, c.resolution);
+  p.param("sensor_model/max_range", c.max_range, c.max_range);
+  p.param("sensor_model/hit", c.prob_hit, c.prob_hit);
+  p.param("sensor_model/miss", c.prob_miss, c.prob_miss);
+  p.param("sensor_model/min", c.thres_min, c.thres_min);
+  p.param("sensor_model/max", c.thres_max, c.thres_max);
+  p.param("pointcloud_min_z", c.pointcloud_min_z, c.pointcloud_min_z);
+  p.param("pointcloud_max_z", c.pointcloud_max_z, c.pointcloud_max_z);
+  p.param("occupancy_min_z", c.occupancy_min_z, c.occupancy_min_z);
+  p.param("occupancy_max_z", c.occupancy_max_z, c.occupancy_max_z);
+  p.param("filter_speckles", c.filter_speckles, c.filter_speckles);
+  p.param("latch", c.latch, c.latch);
+  p.param("centers_at_resolution", c.centers_at_resolution, c.centers_at_resolution);
+  p.param("color_factor", c.color_factor, c.color_factor);
+  p.param("publish_period", c.publish_period, c.publish_period);
+  p.param("tf_timeout", c.tf_timeout, c.tf_timeout);
+  p.param("queue_size", c.queue_size, c.queue_size);
+  p.param("map_file", c.map_file, c.map_file);
+  return c;
+}
+
+OctomapServer::OctomapServer(ros::NodeHandle nh, ros::NodeHandle private_nh)
+  : nh_(nh), pnh_(private_nh), config_(readOctomapServerConfig(private_nh)), tf_listener_(tf_buffer_)
+{
+  const std::string error = config_.validate();
+  if (!error.empty())
+  {
+    ROS_FATAL("[orchard_mapping::OctomapServer] bad parameter: %s", error.c_str());
+    throw std::invalid_argument(error);
+  }
+  tree_.reset(new octomap::OcTree(config_.resolution));
+  applySensorModel();
+  InsertionConfig ic;
+  ic.max_range = config_.max_range;
+  inserter_ = ScanInserter(ic);
+  if (!config_.map_file.empty())
+  {
+    std::string why;
+    if (!loadMap(config_.map_file, &why))
+    {
+      ROS_FATAL("[orchard_mapping::OctomapServer] cannot load map_file '%s': %s", config_.map_file.c_str(),
+                why.c_str());
+      throw std::runtime_error(why);
+    }
+  }
+
+  binary_pub_ = nh_.advertise<orchard_msgs::Octomap>("octomap_binary", 1, config_.latch);
+  centers_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("octomap_point_cloud_centers", 1, config_.latch);
+  markers_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("occupied_cells_vis_array", 1, config_.latch);
+  projected_pub_ = nh_.advertise<nav_msgs::OccupancyGrid>("projected_map", 1, config_.latch);
+  cloud_sub_ = nh_.subscribe("cloud_in", config_.queue_size, &OctomapServer::cloudCallback, this);
+  save_srv_ = pnh_.advertiseService("save_map", &OctomapServer::saveMap, this);
+  reset_srv_ = pnh_.advertiseService("reset", &OctomapServer::resetMap, this);
+  clear_srv_ = pnh_.advertiseService("clear_bbx", &OctomapServer::clearBbx, this);
+  if (config_.publish_period > 0.0)
+    publish_timer_ = nh_.createTimer(ros::Duration(config_.publish_period), &OctomapServer::publishTimer, this);
+  last_summary_ = ros::WallTime::now();
+
+  ROS_INFO("[orchard_mapping::OctomapServer] frame_id %s, resolution %.3f m, max_range %.2f m, hit %.2f, miss "
+           "%.2f, clamping [%.2f, %.2f], pointcloud z [%g, %g], occupancy z [%g, %g], filter_speckles %d, latch "
+           "%d, publish_period %.2f s, cloud_in = %s%s%s",
+           config_.frame_id.c_str(), config_.resolution, config_.max_range, config_.prob_hit, config_.prob_miss,
+           config_.thres_min, config_.thres_max, config_.pointcloud_min_z, config_.pointcloud_max_z,
+           config_.occupancy_min_z, config_.occupancy_max_z, config_.filter_speckles, config_.latch,
+           config_.publish_period, cloud_sub_.getTopic().c_str(), config_.map_file.empty() ? "" : ", map_file ",
+           config_.map_file.c_str());
+  if (tree_->size() > 0)
+    publishAll(ros::Time::now());
+}
+
+void OctomapServer::applySensorModel()
+{
+  tree_->setProbHit(config_.prob_hit);
+  tree_->setProbMiss(config_.prob_miss);
+  tree_->setClampingThresMin(config_.thres_min);
+  tree_->setClampingThresMax(config_.thres_max);
+}
+
+bool OctomapServer::loadMap(const std::string& filename, std::string* error)
+{
+  std::unique_ptr<octomap::OcTree> loaded;
+  if (endsWith(filename, ".bt"))
+  {
+    loaded.reset(new octomap::OcTree(config_.resolution));
+    if (!loaded->readBinary(filename))
+    {
+      *error = "readBinary failed (missing or not a .bt file)";
+      return false;
+    }
+  }
+  else if (endsWith(filename, ".ot"))
+  {
+    octomap::AbstractOcTree* tree = octomap::AbstractOcTree::read(filename);
+    loaded.reset(dynamic_cast<octomap::OcTree*>(tree));
+    if (!loaded)
+    {
+      delete tree;
+      *error = "not an OcTree .ot file";
+      return false;
+    }
+  }
+  else
+  {
+    *error = "the file name must end in .bt or .ot";
+    return false;
+  }
+  if (std::fabs(loaded->getResolution() - config_.resolution) > 1e-9)
+    ROS_WARN("[orchard_mapping::OctomapServer] map_file resolution %.3f m replaces the parameter's %.3f m",
+             loaded->getResolution(), config_.resolution);
+  config_.resolution = loaded->getResolution();
+  tree_ = std::move(loaded);
+  applySensorModel();
+  map_changed_ = true;
+  ROS_INFO("[orchard_mapping::OctomapServer] loaded %s: %zu nodes at %.3f m", filename.c_str(), tree_->size(),
+           tree_->getResolution());
+  return true;
+}
+
+void OctomapServer::cloudCallback(const sensor_msgs::PointCloud2::ConstPtr& cloud)
+{
+  const ros::WallTime start = ros::WallTime::now();
+  geometry_msgs::TransformStamped T;
+  try
+  {
+    T = tf_buffer_.lookupTransform(config_.frame_id, cloud->header.frame_id, cloud->header.stamp,
+                                   ros::Duration(config_.tf_timeout));
+  }
+  catch (const tf2::LookupException& e)
+  {
+    ++counters_.clouds_dropped_tf;
+    ROS_WARN_THROTTLE(5.0, "[orchard_mapping::OctomapServer::cloudCallback] cloud dropped, no transform %s <- %s: "
+                           "%s (%zu dropped so far)", config_.frame_id.c_str(), cloud->header.frame_id.c_str(),
+                      e.what(), counters_.clouds_dropped_tf);
+    return;
+  }
+  catch (const tf2::ExtrapolationException& e)
+  {
+    ++counters_.clouds_dropped_tf;
+    ROS_WARN_THROTTLE(5.0, "[orchard_mapping::OctomapServer::cloudCallback] cloud dropped, transform not available "
+                           "at the cloud's stamp: %s (%zu dropped so far)", e.what(), counters_.clouds_dropped_tf);
+    return;
+  }
+  catch (const tf2::TransformException& e)  // connectivity, timeout, invalid argument
+  {
+    ++counters_.clouds_dropped_tf;
+    ROS_WARN_THROTTLE(5.0, "[orchard_mapping::OctomapServer::cloudCallback] cloud dropped, tf: %s (%zu dropped so "
+                           "far)", e.what(), counters_.clouds_dropped_tf);
+    return;
+  }
+
+  RigidTransform T_map_sensor;
+  const auto& q = T.transform.rotation;
+  tf2::Matrix3x3 R(tf2::Quaternion(q.x, q.y, q.z, q.w));
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      T_map_sensor.r[3 * i + j] = static_cast<float>(R[i][j]);
+  T_map_sensor.t[0] = static_cast<float>(T.transform.translation.x);
+  T_map_sensor.t[1] = static_cast<float>(T.transform.translation.y);
+  T_map_sensor.t[2] = static_cast<float>(T.transform.translation.z);
+
+  std::string why = checkCloud(*cloud);
+  std::size_t kept = 0;
+  if (why.empty())
+  {
+    const float min_z = static_cast<float>(std::max(config_.pointcloud_min_z, -1e30));
+    const float max_z = static_cast<float>(std::min(config_.pointcloud_max_z, 1e30));
+    const float* data = nullptr;
+    std::size_t stride = 0;
+    std::lock_guard<std::mutex> lock(mutex_);
+    InsertionStats is;
+    if (denseFloatXYZ(*cloud, &data, &stride))
+    {
+      // The usual case (realsense-ros, the simulator): read the floats in place, one pass.
+      if (std::size_t(cloud->width) * cloud->height > 0)
+        is = inserter_.insert(*tree_, data, std::size_t(cloud->width) * cloud->height, stride, T_map_sensor, min_z,
+                              max_z);
+      if (is.nonfinite == is.points)
+        why = "no finite point among " + std::to_string(is.points) + " (every point is NaN or Inf)";
+      kept = is.points - is.nonfinite - is.filtered;
+    }
+    else
+    {
+      CloudFilter filter;
+      filter.min_z = config_.pointcloud_min_z;
+      filter.max_z = config_.pointcloud_max_z;
+      CloudStats cs;
+      why = cloudToMap(*cloud, T_map_sensor, filter, &xyz_, &cs);
+      if (why.empty())
+        inserter_.insert(*tree_, xyz_.data(), xyz_.size() / 3, 3,
+                         octomap::point3d(T_map_sensor.t[0], T_map_sensor.t[1], T_map_sensor.t[2]));
+      kept = cs.kept;
+    }
+    map_changed_ = true;
+  }
+  if (why.rfind("no finite point", 0) == 0)
+  {
+    // Well formed but nothing within the camera's range (NaN = no depth): nothing to insert.
+    ++counters_.clouds_without_points;
+    ROS_WARN_THROTTLE(30.0, "[orchard_mapping::OctomapServer::cloudCallback] cloud skipped (frame '%s', stamp "
+                            "%.3f): %s (%zu such clouds so far)", cloud->header.frame_id.c_str(),
+                      cloud->header.stamp.toSec(), why.c_str(), counters_.clouds_without_points);
+    return;
+  }
+  if (!why.empty())
+  {
+    ++counters_.clouds_dropped_malformed;
+    ROS_ERROR_THROTTLE(5.0, "[orchard_mapping::OctomapServer::cloudCallback] malformed cloud skipped (frame '%s', "
+                            "stamp %.3f): %s (%zu skipped so far)", cloud->header.frame_id.c_str(),
+                       cloud->header.stamp.toSec(), why.c_str(), counters_.clouds_dropped_malformed);
+    return;
+  }
+  const double seconds = (ros::WallTime::now() - start).toSec();
+  ++counters_.clouds_inserted;
+  counters_.points_inserted += kept;
+  counters_.insert_seconds += seconds;
+  ++summary_clouds_;
+  summary_seconds_ += seconds;
+  const ros::WallTime now = ros::WallTime::now();
+  if ((now - last_summary_).toSec() >= 30.0)
+  {
+    ROS_INFO("[orchard_mapping::OctomapServer] %zu clouds in the last %.0f s, %.1f ms each (tf + conversion + "
+             "insertion); %zu inserted, %zu malformed, %zu without tf, %zu without a valid point since start; %zu "
+             "nodes",
+             summary_clouds_, (now - last_summary_).toSec(), 1e3 * summary_seconds_ / summary_clouds_,
+             counters_.clouds_inserted, counters_.clouds_dropped_malformed, counters_.clouds_dropped_tf,
+             counters_.clouds_without_points, tree_->size());
+    last_summary_ = now;
+    summary_clouds_ = 0;
+    summary_seconds_ = 0.0;
+  }
+  if (config_.publish_period <= 0.0)
+    publishAll(cloud->header.stamp);
+}
+
+void OctomapServer::publishTimer(const ros::TimerEvent&)
+{
+  if (map_changed_)
+    publishAll(ros::Time::now());
+}
+
+void OctomapServer::publishAll(const ros::Time& stamp)
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  map_changed_ = false;
+  const bool latched = config_.latch;
+  std_msgs::Header header;
+  header.frame_id = config_.frame_id;
+  header.stamp = stamp;
+
+  if (latched || binary_pub_.getNumSubscribers() > 0)
+  {
+    orchard_msgs::Octomap msg;
+    msg.header = header;
+    msg.binary = true;
+    msg.id = tree_->getTreeType();
+    msg.resolution = tree_->getResolution();
+    std::stringstream data;
+    tree_->writeBinaryData(data);
+    const std::string bytes = data.str();
+    msg.data.assign(bytes.begin(), bytes.end());
+    binary_pub_.publish(msg);
+  }
+
+  CenterOptions options;
+  options.min_z = config_.occupancy_min_z;
+  options.max_z = config_.occupancy_max_z;
+  options.filter_speckles = config_.filter_speckles;
+  options.at_resolution = config_.centers_at_resolution;
+  const bool want_centers = latched || centers_pub_.getNumSubscribers() > 0;
+  const bool want_markers = latched || markers_pub_.getNumSubscribers() > 0;
+  if (want_centers || want_markers)
+  {
+    const std::vector<Point3> centers = occupiedCenters(*tree_, options);
+    if (want_centers)
+    {
+      sensor_msgs::PointCloud2 cloud;
+      cloud.header = header;
+      sensor_msgs::PointCloud2Modifier modifier(cloud);
+      modifier.setPointCloud2FieldsByString(1, "xyz");
+      modifier.resize(centers.size());
+      sensor_msgs::PointCloud2Iterator<float> x(cloud, "x"), y(cloud, "y"), z(cloud, "z");
+      for (const Point3& p : centers)
+      {
+        *x = static_cast<float>(p.x);
+        *y = static_cast<float>(p.y);
+        *z = static_cast<float>(p.z);
+        ++x;
+        ++y;
+        ++z;
+      }
+      centers_pub_.publish(cloud);
+    }
+    if (want_markers)
+    {
+      // One CUBE_LIST per voxel size, as octomap_server; here every cube at the map resolution.
+      visualization_msgs::MarkerArray markers;
+      visualization_msgs::Marker m;
+      m.header = header;
+      m.ns = "map";
+      m.id = 0;
+      m.type = visualization_msgs::Marker::CUBE_LIST;
+      m.action = centers.empty() ? visualization_msgs::Marker::DELETE : visualization_msgs::Marker::ADD;
+      m.pose.orientation.w = 1.0;
+      m.scale.x = m.scale.y = m.scale.z = tree_->getResolution();
+      m.color.a = 1.0;
+      double zmin = 0.0, zmax = 1.0;
+      if (!centers.empty())
+      {
+        zmin = zmax = centers.front().z;
+        for (const Point3& p : centers)
+        {
+          zmin = std::min(zmin, p.z);
+          zmax = std::max(zmax, p.z);
+        }
+      }
+      m.points.reserve(centers.size());
+      m.colors.reserve(centers.size());
+      for (const Point3& p : centers)
+      {
+        geometry_msgs::Point gp;
+        gp.x = p.x;
+        gp.y = p.y;
+        gp.z = p.z;
+        m.points.push_back(gp);
+        const double h =
+            (1.0 - std::min(std::max((p.z - zmin) / std::max(zmax - zmin, 1e-9), 0.0), 1.0)) * config_.color_factor;
+        std_msgs::ColorRGBA c;
+        double r, g, b;
+        heightColor(h, &r, &g, &b);
+        c.r = static_cast<float>(r);
+        c.g = static_cast<float>(g);
+        c.b = static_cast<float>(b);
+        c.a = 1.0f;
+        m.colors.push_back(c);
+      }
+      markers.markers.push_back(m);
+      markers_pub_.publish(markers);
+    }
+  }
+
+  if (latched || projected_pub_.getNumSubscribers() > 0)
+  {
+    const ProjectedGrid grid = projectMap(*tree_, config_.occupancy_min_z, config_.occupancy_max_z);
+    nav_msgs::OccupancyGrid msg;
+    msg.header = header;
+    msg.info.map_load_time = stamp;
+    msg.info.resolution = static_cast<float>(grid.resolution);
+    msg.info.width = grid.width;
+    msg.info.height = grid.height;
+    msg.info.origin.position.x = grid.origin_x;
+    msg.info.origin.position.y = grid.origin_y;
+    msg.info.origin.orientation.w = 1.0;
+    msg.data.assign(grid.data.begin(), grid.data.end());
+    projected_pub_.publish(msg);
+  }
+}
+
+bool OctomapServer::saveMap(orchard_msgs::SaveMap::Request& req, orchard_msgs::SaveMap::Response& res)
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  bool ok = false;
+  if (endsWith(req.filename, ".bt"))
+    ok = tree_->writeBinaryConst(req.filename);  // const: keeps the probabilities of the live map
+  else if (endsWith(req.filename, ".ot"))
+    ok = tree_->write(req.filename);
+  else
+  {
+    res.success = false;
+    res.message = "file name '" + req.filename + "' must end in .bt (binary tree) or .ot (full tree)";
+    return true;
+  }
+  res.success = ok;
+  std::ostringstream s;
+  if (ok)
+    s << "saved " << tree_->size() << " nodes at " << tree_->getResolution() << " m to " << req.filename;
+  else
+    s << "could not write " << req.filename;
+  res.message = s.str();
+  ROS_INFO("[orchard_mapping::OctomapServer::saveMap] %s", res.message.c_str());
+  return true;
+}
+
+bool OctomapServer::resetMap(orchard_msgs::ResetMap::Request& req, orchard_msgs::ResetMap::Response& res)
+{
+  const bool box = req.min.x < req.max.x && req.min.y < req.max.y && req.min.z < req.max.z;
+  if (box)
+    return clearBbx(req, res);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    tree_->clear();
+  }
+  res.success = true;
+  res.message = "map cleared";
+  ROS_INFO("[orchard_mapping::OctomapServer::resetMap] map cleared");
+  publishAll(ros::Time::now());
+  return true;
+}
+
+bool OctomapServer::clearBbx(orchard_msgs::ResetMap::Request& req, orchard_msgs::ResetMap::Response& res)
+{
+  if (!(req.min.x < req.max.x && req.min.y < req.max.y && req.min.z < req.max.z))
+  {
+    res.success = false;
+    res.message = "the box needs min < max on every axis";
+    return true;
+  }
+  std::size_t changed;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    changed = clearBox(*tree_, octomap::point3d(req.min.x, req.min.y, req.min.z),
+                       octomap::point3d(req.max.x, req.max.y, req.max.z));
+  }
+  std::ostringstream s;
+  s << "cleared " << changed << " leaves in the box";
+  res.success = true;
+  res.message = s.str();
+  ROS_INFO("[orchard_mapping::OctomapServer::clearBbx] %s", res.message.c_str());
+  publishAll(ros::Time::now());
+  return true;
+}
+
+}  // namespace orchard_mapping

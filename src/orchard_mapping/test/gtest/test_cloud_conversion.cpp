@@ -1,0 +1,132 @@
+// PointCloud2 checks and conversion to the map frame, without a master.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include <sensor_msgs/point_cloud2_iterator.h>
+
+#include "orchard_mapping/cloud_conversion.h"
+
+using namespace orchard_mapping;
+
+namespace
+{
+// An organized cloud like the simulator's: x y z rgb float32, point_step 16.
+sensor_msgs::PointCloud2 cloud(int w, int h)
+{
+  sensor_msgs::PointCloud2 c;
+  c.header.frame_id = "camera_depth_optical_frame";
+  const char* names[4] = { "x", "y", "z", "rgb" };
+  for (int k = 0; k < 4; ++k)
+  {
+    sensor_msgs::PointField f;
+    f.name = names[k];
+    f.offset = 4 * k;
+    f.datatype = sensor_msgs::PointField::FLOAT32;
+    f.count = 1;
+    c.fields.push_back(f);
+  }
+  c.height = h;
+  c.width = w;
+  c.point_step = 16;
+  c.row_step = c.point_step * w;
+  c.data.resize(c.row_step * h);
+  sensor_msgs::PointCloud2Iterator<float> x(c, "x"), y(c, "y"), z(c, "z");
+  for (int i = 0; i < w * h; ++i, ++x, ++y, ++z)
+  {
+    *x = 0.01f * i;
+    *y = 0.0f;
+    *z = 1.0f;
+  }
+  return c;
+}
+}  // namespace
+
+TEST(CloudConversion, TransformsFinitePointsAndCountsNaN)
+{
+  sensor_msgs::PointCloud2 c = cloud(4, 2);
+  EXPECT_EQ(c.point_step, 16u);
+  sensor_msgs::PointCloud2Iterator<float> x(c, "x");
+  *(x + 3) = NAN;  // an invalid pixel
+  RigidTransform T;  // optical (z forward) -> map looking down from 3 m: z_map = 3 - z
+  const float r[9] = { 1, 0, 0, 0, -1, 0, 0, 0, -1 };
+  std::memcpy(T.r, r, sizeof(r));
+  T.t[2] = 3.0f;
+  std::vector<float> xyz;
+  CloudStats stats;
+  ASSERT_EQ(cloudToMap(c, T, CloudFilter(), &xyz, &stats), "");
+  EXPECT_EQ(stats.points, 8u);
+  EXPECT_EQ(stats.nonfinite, 1u);
+  EXPECT_EQ(stats.kept, 7u);
+  ASSERT_EQ(xyz.size(), 21u);
+  EXPECT_FLOAT_EQ(xyz[2], 2.0f);
+  EXPECT_FLOAT_EQ(xyz[3], 0.01f);
+  CloudFilter f;
+  f.max_z = 1.5;  // every point is at z = 2
+  ASSERT_EQ(cloudToMap(c, T, f, &xyz, &stats), "");
+  EXPECT_EQ(stats.filtered, 7u);
+  EXPECT_TRUE(xyz.empty());
+}
+
+TEST(CloudConversion, MalformedCloudsAreRefusedWithTheReason)
+{
+  std::vector<float> xyz;
+  CloudStats stats;
+  auto reason = [&](const sensor_msgs::PointCloud2& c) { return cloudToMap(c, RigidTransform(), CloudFilter(), &xyz, &stats); };
+
+  sensor_msgs::PointCloud2 empty = cloud(4, 2);
+  empty.width = 0;
+  EXPECT_NE(reason(empty).find("empty"), std::string::npos);
+
+  sensor_msgs::PointCloud2 no_z = cloud(4, 2);
+  no_z.fields[2].name = "intensity";
+  EXPECT_NE(reason(no_z).find("'z' is missing"), std::string::npos);
+
+  sensor_msgs::PointCloud2 bad_type = cloud(4, 2);
+  bad_type.fields[0].datatype = sensor_msgs::PointField::UINT16;
+  EXPECT_NE(reason(bad_type).find("datatype"), std::string::npos);
+
+  sensor_msgs::PointCloud2 outside = cloud(4, 2);
+  outside.fields[2].offset = 14;
+  EXPECT_NE(reason(outside).find("point_step"), std::string::npos);
+
+  sensor_msgs::PointCloud2 short_row = cloud(4, 2);
+  short_row.row_step = 10;
+  EXPECT_NE(reason(short_row).find("row_step"), std::string::npos);
+
+  sensor_msgs::PointCloud2 short_data = cloud(4, 2);
+  short_data.data.resize(short_data.data.size() - 1);
+  EXPECT_NE(reason(short_data).find("bytes"), std::string::npos);
+
+  sensor_msgs::PointCloud2 all_nan = cloud(3, 1);
+  sensor_msgs::PointCloud2Iterator<float> z(all_nan, "z");
+  for (int i = 0; i < 3; ++i, ++z)
+    *z = INFINITY;
+  EXPECT_NE(reason(all_nan).find("no finite point"), std::string::npos);
+}
+
+TEST(CloudConversion, ReadsFloat64Fields)
+{
+  sensor_msgs::PointCloud2 c;
+  c.height = 1;
+  c.width = 2;
+  sensor_msgs::PointCloud2Modifier m(c);
+  m.setPointCloud2Fields(3, "x", 1, sensor_msgs::PointField::FLOAT64, "y", 1, sensor_msgs::PointField::FLOAT64,
+                         "z", 1, sensor_msgs::PointField::FLOAT64);
+  m.resize(2);
+  const double pts[6] = { 1.0, 2.0, 3.0, 4.0, 5.0, 6.0 };
+  for (int i = 0; i < 2; ++i)
+    std::memcpy(&c.data[i * c.point_step], &pts[3 * i], 24);
+  std::vector<float> xyz;
+  CloudStats stats;
+  ASSERT_EQ(cloudToMap(c, RigidTransform(), CloudFilter(), &xyz, &stats), "");
+  ASSERT_EQ(xyz.size(), 6u);
+  EXPECT_FLOAT_EQ(xyz[4], 5.0f);
+}
+
+int main(int argc, char** argv)
+{
+  testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}

@@ -1,0 +1,40 @@
+# Node yolo_detector (private parameters, `rosparam load` by launch/yolo_detector.launch) and the
+# detector settings that `evaluate`, `export` and the bench read too (block `detector`).
+# One default per parameter: unit tests keep the blocks equal to orchard_yolo's dataclasses
+# (detect.DetectorConfig, height.HeightConfig) and the node reads its other keys with these values.
+model: yolov3-tiny          # (str) yolov3-tiny | yolov3: the network (sec. 7) and the published method name
+weights: ""                 # (str) .pt checkpoint, Darknet .weights or .onnx; "" = the package's
+                            #   weights/<model>_orchard.pt (trained on the simulator's orchard, README)
+runtime: onnxruntime        # (str) onnxruntime (fp32, batch norm folded; default CPU path) | onnxruntime-int8 | torch
+int8_model: ""              # (str) int8 .onnx for runtime onnxruntime-int8 (`rosrun orchard_yolo export --int8`)
+threads: 2                  # (int, >= 1) CPU threads of the runtime
+map_frame: map              # (str) frame of /trees/map when its header has none (REP-105)
+use_depth: true             # (bool) subscribe to the aligned depth (stem-depth height; distance without a map)
+depth_max_age: 0.1          # (float, s) max stamp difference between a colour image and the depth used with it
+tf_timeout: 0.05            # (float, s) wait for the camera <- map transform at the image stamp
+min_image_side: 32          # (int, px) smaller colour images are ignored with a warning
+publish_annotated: true     # (bool) publish yolo/image_annotated (boxes + heights, the paper's figure 9)
+log_throttle: 5.0           # (float, s) repeat period of a problem's log after its first, unthrottled, report
+model_retry: 30.0           # (float, s) retry loading a model that failed to load this often
+
+detector:                   # orchard_yolo.detect.DetectorConfig
+  img_size: 416             # (int, px, multiple of 32) network input side (sec. 5: images resized to 416x416)
+  conf_threshold: 0.1       # (float, [0, 1]) score = objectness x class score kept as a detection; the
+                            #   best-F1 score of the shipped weights on the validation split (0.096 at IoU 0.5,
+                            #   README). PyTorch-YOLOv3's detect (sec. 8.1) uses 0.5, at which the shipped
+                            #   model (12 epochs from scratch, objectness trained toward the IoU) finds 14 %.
+  nms_threshold: 0.4        # (float, (0, 1]) IoU above which a lower-scored overlapping box is dropped
+  max_detections: 100       # (int, >= 1) per image, after NMS
+  resize_mode: stretch      # (str) stretch: resize to 416x416 as the dataset does (sec. 5) | letterbox
+
+height:                     # orchard_yolo.height.HeightConfig (sec. 8.1: height from the box and the distance)
+  stem_x_min: 0.4           # (float, [0, 1]) stem region: fraction of the box width from its left edge ...
+  stem_x_max: 0.6           #   ... to here
+  stem_y_min: 0.6           # (float, [0, 1]) stem region: fraction of the box height from its top edge ...
+  stem_y_max: 0.95          #   ... to here (the trunk below the crown, above the ground line)
+  min_depth_pixels: 10      # (int, >= 1) valid depth pixels needed in the stem region
+  depth_min: 0.1            # (float, m) nearer depth is invalid (D435i minimum range)
+  depth_max: 10.0           # (float, m) farther depth is invalid
+  require_full_box: true    # (bool) NaN height (width) for a box touching the top / bottom (left / right) border
+  border_px: 2.0            # (float, px) distance to the border that counts as touching
+  map_match_margin: 0.1     # (float, fraction of the box width) a mapped stem may project this far outside the box

@@ -1,0 +1,230 @@
+"""Command lines of ``rosrun orchard_yolo train | evaluate | export | info`` (ROS-free).
+
+Defaults come from one place each: TrainConfig (config/train.yaml mirrors it), DetectorConfig
+(the detector block of config/yolo_detector.yaml mirrors it). An option left out keeps that default; ``--config FILE``
+overlays a YAML file of the same keys first.
+"""
+import argparse
+import json
+import os
+import sys
+from dataclasses import fields
+
+from .darknet_cfg import MODEL_NAMES, PACKAGE_DIR
+
+CONFIG_DIR = os.path.join(PACKAGE_DIR, "config")
+
+
+def _load_yaml(path):
+    import yaml
+    with open(path) as f:
+        return yaml.safe_load(f) or {}
+
+
+def _add_dataclass_args(parser, cls, skip=(), prefix=""):
+    for f in fields(cls):
+        if f.name in skip or f.type not in (int, float, str, bool, "int", "float", "str", "bool"):
+            continue
+        opt = "--" + prefix + f.name.replace("_", "-")
+        t = f.type if isinstance(f.type, type) else {"int": int, "float": float, "str": str, "bool": bool}[f.type]
+        if t is bool:
+            parser.add_argument(opt, dest=prefix.replace("-", "_") + f.name, type=_bool, default=None,
+                                metavar="true|false", help="(default %s)" % f.default)
+        else:
+            parser.add_argument(opt, dest=prefix.replace("-", "_") + f.name, type=t, default=None,
+                                help="(default %s)" % (f.default,))
+
+
+def _bool(text):
+    if text.lower() in ("1", "true", "yes", "on"):
+        return True
+    if text.lower() in ("0", "false", "no", "off"):
+        return False
+    raise argparse.ArgumentTypeError("expected true or false, got %r" % text)
+
+
+def _overlay(obj, values, prefix=""):
+    for f in fields(obj):
+        v = values.get(prefix + f.name)
+        if v is not None:
+            setattr(obj, f.name, v)
+    return obj
+
+
+# --- train ---------------------------------------------------------------------------------------
+def train_main(argv=None):
+    from .data import Augment
+    from .train import TrainConfig, TrainConfigError, train
+    p = argparse.ArgumentParser(
+        prog="train", description="Train YOLOv3 / YOLOv3-tiny on a make_dataset folder (paper section 8.1). "
+        "Writes OUT/last.pt (resumable state), OUT/best.pt (best validation mAP@0.5), history.json, curves.png.")
+    p.add_argument("--config", help="YAML of TrainConfig keys (default: config/train.yaml)")
+    p.add_argument("--resume", action="store_true", help="go on from OUT/last.pt (same run, more epochs allowed)")
+    _add_dataclass_args(p, TrainConfig)
+    _add_dataclass_args(p, Augment, prefix="aug-")
+    args = p.parse_args(argv)
+    values = _load_yaml(args.config or os.path.join(CONFIG_DIR, "train.yaml"))
+    cfg = TrainConfig.from_dict(values)
+    _overlay(cfg, vars(args))
+    _overlay(cfg.augment, vars(args), prefix="aug_")
+    try:
+        cfg.validate()
+        history = train(cfg, resume=args.resume)
+    except (TrainConfigError, ValueError, OSError) as exc:
+        print("train: error: %s" % exc, file=sys.stderr)
+        return 2
+    if history:
+        best = max((h for h in history if h.get("val_map50") is not None), key=lambda h: h["val_map50"],
+                   default=None)
+        if best:
+            print("train: best validation mAP@0.5 %.4f at epoch %d -> %s"
+                  % (best["val_map50"], best["epoch"], os.path.join(cfg.out, "best.pt")))
+    return 0
+
+
+# --- evaluate ------------------------------------------------------------------------------------
+def _runner_args(p):
+    p.add_argument("--model", default=None, help="model name (%s) or cfg path; default: the cfg stored in "
+                   "the checkpoint" % " | ".join(MODEL_NAMES))
+    p.add_argument("--weights", required=True, help=".pt checkpoint, Darknet .weights or exported .onnx")
+    p.add_argument("--runtime", default=None, help="onnxruntime (default) | onnxruntime-int8 | torch")
+    p.add_argument("--int8", default=None, help="int8 .onnx for --runtime onnxruntime-int8 (orchard_yolo export --int8)")
+    p.add_argument("--threads", type=int, default=2, help="CPU threads (2)")
+
+
+def evaluate_main(argv=None):
+    from .detect import DetectorConfig, DetectorConfigError
+    from .evaluate import evaluate_runner, format_table, report_entry
+    from .export import make_runner
+    p = argparse.ArgumentParser(prog="evaluate", description="Precision, recall and AP at IoU 0.25 / 0.50 / "
+                                "0.75 and FPS on a dataset split, in the paper's table 1 layout (section 8).")
+    _runner_args(p)
+    p.add_argument("--data", required=True, help="make_dataset folder, .data file or image list")
+    p.add_argument("--split", default="test", help="test (default) | valid | train")
+    p.add_argument("--config", help="YAML with DetectorConfig keys (default: config/yolo_detector.yaml, block detector)")
+    _add_dataclass_args(p, DetectorConfig)
+    p.add_argument("--limit", type=int, default=None, help="only the first N images")
+    p.add_argument("--json", default=None, help="write the results as JSON here")
+    p.add_argument("--name", default=None, help="method name in the table (default: the model name)")
+    p.add_argument("--quiet", action="store_true")
+    args = p.parse_args(argv)
+    try:
+        det_cfg = detector_config_from_yaml(args.config)
+        _overlay(det_cfg, vars(args)).validate()
+        runtime = args.runtime or "onnxruntime"
+        runner, model = make_runner(args.weights, args.model, runtime, args.threads, det_cfg.img_size, args.int8)
+        runner.threads = args.threads
+        summary = model.summary() if model is not None else _onnx_summary(args)
+        res = evaluate_runner(runner, args.data, args.split, det_cfg, args.limit, progress=not args.quiet)
+    except (DetectorConfigError, ValueError, OSError) as exc:
+        print("evaluate: error: %s" % exc, file=sys.stderr)
+        return 2
+    name = args.name or summary.get("name") or "model"
+    print(format_table([(name, res, summary)]))
+    print("\n%d images, %.1f ms per image (%s, %d threads, batch 1, %s); conf %.2f, NMS %.2f; best-F1 score "
+          "threshold at IoU 0.5: %s" % (res["images"], res["ms_per_image"], runtime, args.threads, res["machine"],
+                                        res["conf_threshold"], res["nms_threshold"],
+                                        "-" if res["best_f1_conf_threshold_iou50"] is None else
+                                        "%.3f (F1 %.3f)" % (res["best_f1_conf_threshold_iou50"], res["best_f1_iou50"])))
+    if args.json:
+        out = dict(method=name, runtime=runtime, summary=summary, results=res,
+                   report=report_entry(res, summary, runtime), weights=os.path.abspath(args.weights),
+                   data=os.path.abspath(args.data))
+        with open(args.json, "w") as f:
+            json.dump(out, f, indent=1)
+        print("evaluate: wrote %s" % args.json)
+    return 0
+
+
+def _onnx_summary(args):
+    """Layer / parameter counts when only an .onnx file is given (needs --model)."""
+    if args.model:
+        from .model import build_model
+        return build_model(args.model).summary()
+    return dict(name=os.path.basename(args.weights), layers=0, parameters=0)
+
+
+def detector_config_from_yaml(path=None):
+    """DetectorConfig from the ``detector:`` block of a YAML (default config/yolo_detector.yaml)."""
+    from .detect import DetectorConfig
+    values = _load_yaml(path or os.path.join(CONFIG_DIR, "yolo_detector.yaml"))
+    return DetectorConfig.from_dict(values.get("detector", values))
+
+
+# --- export --------------------------------------------------------------------------------------
+def export_main(argv=None):
+    from .checkpoint import save_model
+    from .darknet_weights import write_darknet_weights
+    from .export import export_onnx, quantize_int8
+    from .model import load_model
+    p = argparse.ArgumentParser(prog="export", description="Convert weights: ONNX (batch norm folded), int8 "
+                                "ONNX (static quantization), Darknet .weights, compact fp16 / int8 checkpoint.")
+    p.add_argument("--model", default=None, help="model name or cfg (default: the checkpoint's)")
+    p.add_argument("--weights", required=True, help=".pt checkpoint or Darknet .weights")
+    p.add_argument("--onnx", help="write the fp32 ONNX model here")
+    p.add_argument("--int8", help="write the int8 ONNX model here (needs --data for calibration)")
+    p.add_argument("--data", help="dataset folder: training images calibrate the int8 model")
+    p.add_argument("--calibration-images", type=int, default=64, help="images for int8 calibration (64)")
+    p.add_argument("--darknet", help="write a Darknet .weights file here")
+    p.add_argument("--compact", help="write a compact orchard_yolo checkpoint here (see --dtype)")
+    p.add_argument("--dtype", default="fp16", help="fp16 (default) | int8 | fp32, for --compact")
+    p.add_argument("--meta", help="JSON file merged into the compact checkpoint's meta (provenance)")
+    p.add_argument("--img-size", type=int, default=None, help="ONNX input size (default: yolo_detector.yaml detector/img_size)")
+    args = p.parse_args(argv)
+    try:
+        model = load_model(args.model, args.weights)
+        img = args.img_size or detector_config_from_yaml().img_size
+        fp32 = args.onnx
+        if args.onnx or args.int8:
+            fp32 = args.onnx or args.int8 + ".fp32.onnx"
+            export_onnx(model, fp32, img)
+            print("export: %s (fp32, batch norm folded, %dx%d)" % (fp32, img, img))
+        if args.int8:
+            if not args.data:
+                raise ValueError("--int8 needs --data DIR (training images for calibration)")
+            calib = calibration_batches(args.data, args.calibration_images, img)
+            _, excluded = quantize_int8(fp32, args.int8, calib)
+            print("export: %s (int8, %d calibration images; float heads: %s)" % (args.int8, len(calib),
+                                                                               ", ".join(excluded) or "none"))
+            if not args.onnx:
+                os.unlink(fp32)
+        if args.darknet:
+            write_darknet_weights(model, args.darknet)
+            print("export: %s (Darknet .weights, header 0.2.0)" % args.darknet)
+        if args.compact:
+            meta = {}
+            if args.meta:
+                with open(args.meta) as f:
+                    meta = json.load(f)
+            save_model(args.compact, model, dtype=args.dtype, meta=meta)
+            print("export: %s (%s, %.1f MB)" % (args.compact, args.dtype, os.path.getsize(args.compact) / 1e6))
+    except (ValueError, OSError) as exc:
+        print("export: error: %s" % exc, file=sys.stderr)
+        return 2
+    return 0
+
+
+def calibration_batches(data, n, img_size):
+    """n evenly spaced training images as (1, 3, S, S) float32 batches."""
+    import numpy as np
+    from .data import YoloDataset
+    ds = YoloDataset(data, "train", img_size)
+    idx = np.linspace(0, len(ds) - 1, min(n, len(ds))).astype(int)
+    return [ds[i][0][None] for i in idx]
+
+
+# --- info ----------------------------------------------------------------------------------------
+def info_main(argv=None):
+    from .evaluate import PAPER_TABLE1
+    from .model import build_model
+    p = argparse.ArgumentParser(prog="info", description="Layers and parameters of the networks vs the paper's table 1.")
+    p.add_argument("models", nargs="*", default=list(MODEL_NAMES))
+    args = p.parse_args(argv)
+    print("%-14s %8s %12s %6s %12s   %s" % ("model", "layers", "conv layers", "yolo", "parameters", "paper (table 1)"))
+    for name in args.models:
+        s = build_model(name).summary()
+        ref = PAPER_TABLE1.get(name)
+        print("%-14s %8d %12d %6d %12d   %s" % (name, s["layers"], s["conv_layers"], s["yolo_layers"], s["parameters"],
+                                              "%d layers, %.1e parameters" % (ref["layers"], ref["parameters"])
+                                              if ref else ""))
+    return 0

@@ -1,0 +1,197 @@
+"""Tree height and distance from a detection box (the paper's section 8.1; ROS-free).
+
+Two estimates per box, both reported:
+
+* **paper**: height = box pixel height x distance / focal length (fy), the pinhole relation the
+  paper uses, with the distance from the drone to the tree taken "from the drone position and
+  estimated tree position": the mapped tree (``/trees/map``) whose stem projects into the box,
+  nearest to the box's centre column; its depth along the optical axis is the distance. Without a
+  map (or when no mapped tree falls in the box) the distance comes from the aligned depth below.
+* **depth**: the same relation with the distance = median of the valid aligned depth inside the
+  box's stem region (a central strip of the box's lower part, ``HeightConfig.stem_*``).
+
+The crown width follows from the box width and fx the same way (NaN for a box cut at the left or
+right border).
+
+A box that touches the top or bottom image border does not hold the whole tree: its heights are
+NaN when ``require_full_box`` (the paper measured trees seen whole).
+"""
+import math
+from dataclasses import asdict, dataclass, fields
+
+import numpy as np
+
+NAN = float("nan")
+
+
+class HeightConfigError(ValueError):
+    pass
+
+
+@dataclass
+class HeightConfig:
+    """Stem region and validity rules (fractions of the box: 0 = left / top edge, 1 = right / bottom)."""
+    stem_x_min: float = 0.40         # stem strip, fraction of the box width from its left edge
+    stem_x_max: float = 0.60
+    stem_y_min: float = 0.60         # stem strip, fraction of the box height from its top edge
+    stem_y_max: float = 0.95
+    min_depth_pixels: int = 10       # valid depth pixels needed in the stem region
+    depth_min: float = 0.1           # m, nearer depth is invalid (D435i min range ~0.1 m)
+    depth_max: float = 10.0          # m, farther depth is invalid
+    require_full_box: bool = True    # NaN height for a box touching the top / bottom image border
+    border_px: float = 2.0           # px: "touching" the border
+    map_match_margin: float = 0.1    # fraction of the box width a mapped stem may lie outside the box
+
+    def validate(self):
+        if not 0 <= self.stem_x_min < self.stem_x_max <= 1 or not 0 <= self.stem_y_min < self.stem_y_max <= 1:
+            raise HeightConfigError("stem_x_min < stem_x_max and stem_y_min < stem_y_max, all in [0, 1], needed "
+                                    "(got x %s..%s, y %s..%s)" % (self.stem_x_min, self.stem_x_max,
+                                                                  self.stem_y_min, self.stem_y_max))
+        if self.min_depth_pixels < 1:
+            raise HeightConfigError("min_depth_pixels = %r: must be >= 1" % self.min_depth_pixels)
+        if not 0 <= self.depth_min < self.depth_max:
+            raise HeightConfigError("depth_min < depth_max needed (%r, %r)" % (self.depth_min, self.depth_max))
+        if self.border_px < 0 or self.map_match_margin < 0:
+            raise HeightConfigError("border_px and map_match_margin must be >= 0")
+        return self
+
+    @classmethod
+    def from_dict(cls, d):
+        names = {f.name for f in fields(cls)}
+        unknown = set(d) - names
+        if unknown:
+            raise HeightConfigError("unknown height key(s): %s" % ", ".join(sorted(unknown)))
+        return cls(**d).validate()
+
+    def to_dict(self):
+        return asdict(self)
+
+
+@dataclass
+class Intrinsics:
+    """Pinhole intrinsics of the colour image (from sensor_msgs/CameraInfo K)."""
+    width: int
+    height: int
+    fx: float
+    fy: float
+    cx: float
+    cy: float
+
+
+@dataclass
+class BoxHeight:
+    """What the node publishes for one box."""
+    height_paper: float      # m (NaN when unknown)
+    distance_paper: float    # m along the optical axis (map or depth)
+    distance_source: str     # "map" | "depth" | "none"
+    height_depth: float      # m
+    distance_depth: float    # m (median stem depth)
+    tree_id: int             # mapped tree the box was associated with, -1 if none
+    position: tuple          # (x, y, z) of the box centre at distance_paper, camera optical frame (NaN unknown)
+    full_box: bool           # the box does not touch the top / bottom border
+    width_paper: float = NAN  # m, crown width = box pixel width x distance / fx (NaN when cut at the left / right)
+    width_depth: float = NAN
+
+
+def pinhole_height(box_h_px, distance, fy):
+    """The paper's relation: height = pixel height x distance / focal length."""
+    if not (distance > 0 and fy > 0) or not math.isfinite(distance):
+        return NAN
+    return float(box_h_px) * float(distance) / float(fy)
+
+
+def stem_region(box, cfg, width, height):
+    """(x0, y0, x1, y1) integer pixel window of the box's stem strip, clipped to the image."""
+    x1, y1, x2, y2 = (float(v) for v in box[:4])
+    bw, bh = x2 - x1, y2 - y1
+    xa = int(math.floor(x1 + cfg.stem_x_min * bw))
+    xb = int(math.ceil(x1 + cfg.stem_x_max * bw))
+    ya = int(math.floor(y1 + cfg.stem_y_min * bh))
+    yb = int(math.ceil(y1 + cfg.stem_y_max * bh))
+    xa, xb = max(0, min(xa, width)), max(0, min(max(xb, xa + 1), width))
+    ya, yb = max(0, min(ya, height)), max(0, min(max(yb, ya + 1), height))
+    return xa, ya, xb, yb
+
+
+def stem_depth(depth_m, box, cfg):
+    """Median valid depth (m) in the stem region of a box, NaN with fewer than min_depth_pixels."""
+    if depth_m is None:
+        return NAN
+    h, w = depth_m.shape[:2]
+    xa, ya, xb, yb = stem_region(box, cfg, w, h)
+    patch = depth_m[ya:yb, xa:xb]
+    valid = patch[np.isfinite(patch) & (patch > cfg.depth_min) & (patch < cfg.depth_max)]
+    if valid.size < cfg.min_depth_pixels:
+        return NAN
+    return float(np.median(valid))
+
+
+def scale_depth_to_image(depth_m, width, height):
+    """Aligned depth of another resolution resampled (nearest) to the colour image size."""
+    if depth_m is None or depth_m.shape[:2] == (height, width):
+        return depth_m
+    import cv2
+    return cv2.resize(depth_m, (width, height), interpolation=cv2.INTER_NEAREST)
+
+
+def match_mapped_tree(box, intr, T_camera_map, tree_ids, tree_positions, margin):
+    """(tree id, depth along the optical axis) of the mapped tree whose stem projects into the box
+    column, nearest to the box centre; (-1, NaN) when none does.
+
+    T_camera_map: 4x4 transform of map points into the camera optical frame; tree_positions (N, 3)
+    stem positions in the map frame."""
+    if T_camera_map is None or tree_positions is None or not len(tree_positions):
+        return -1, NAN
+    P = np.asarray(tree_positions, dtype=np.float64).reshape(-1, 3)
+    T = np.asarray(T_camera_map, dtype=np.float64)
+    pc = P @ T[:3, :3].T + T[:3, 3]
+    z = pc[:, 2]
+    front = z > 0.05
+    if not np.any(front):
+        return -1, NAN
+    u = np.full(len(P), np.nan)
+    u[front] = intr.fx * pc[front, 0] / z[front] + intr.cx
+    x1, x2 = float(box[0]), float(box[2])
+    m = margin * (x2 - x1)
+    inside = front & (u >= x1 - m) & (u <= x2 + m)
+    if not np.any(inside):
+        return -1, NAN
+    centre = 0.5 * (x1 + x2)
+    cand = np.nonzero(inside)[0]
+    k = cand[np.argmin(np.abs(u[cand] - centre) + 1e-6 * z[cand])]
+    return int(tree_ids[k]), float(z[k])
+
+
+def box_heights(box, intr, cfg, depth_m=None, T_camera_map=None, tree_ids=None, tree_positions=None):
+    """BoxHeight of one detection box (x1, y1, x2, y2 in colour image pixels).
+
+    intr None (no camera_info yet): every height and position NaN. depth_m: aligned depth in m
+    at the colour resolution (NaN / 0 invalid) or None."""
+    full = full_w = True
+    if intr is not None and cfg.require_full_box:
+        full = box[1] > cfg.border_px and box[3] < intr.height - cfg.border_px
+        full_w = box[0] > cfg.border_px and box[2] < intr.width - cfg.border_px
+    d_depth = stem_depth(depth_m, box, cfg)
+    tid, d_map = -1, NAN
+    if intr is not None:
+        tid, d_map = match_mapped_tree(box, intr, T_camera_map, tree_ids, tree_positions, cfg.map_match_margin)
+    if math.isfinite(d_map):
+        d_paper, source = d_map, "map"
+    elif math.isfinite(d_depth):
+        d_paper, source = d_depth, "depth"
+    else:
+        d_paper, source = NAN, "none"
+    box_h = float(box[3] - box[1])
+    if intr is None:
+        return BoxHeight(NAN, d_paper, source, NAN, d_depth, tid, (NAN, NAN, NAN), full)
+    hp = pinhole_height(box_h, d_paper, intr.fy) if full else NAN
+    hd = pinhole_height(box_h, d_depth, intr.fy) if full else NAN
+    if math.isfinite(d_paper):
+        uc, vc = 0.5 * (box[0] + box[2]), 0.5 * (box[1] + box[3])
+        pos = ((uc - intr.cx) * d_paper / intr.fx, (vc - intr.cy) * d_paper / intr.fy, d_paper)
+    else:
+        pos = (NAN, NAN, NAN)
+    box_w = float(box[2] - box[0])
+    wp = pinhole_height(box_w, d_paper, intr.fx) if full_w else NAN
+    wd = pinhole_height(box_w, d_depth, intr.fx) if full_w else NAN
+    return BoxHeight(hp, d_paper, source, hd, d_depth, tid, tuple(float(v) for v in pos), full, wp, wd)

@@ -1,0 +1,214 @@
+"""ROS node ``yolo_detector``: colour (+ aligned depth) images -> tree detections with heights.
+
+A thin shell (STYLE.md points 1, 3, 9): reads parameters into the core's dataclasses, converts
+messages (ros_conversions), calls ``detect`` and ``height.box_heights``, publishes. Every problem
+of the input (wrong encoding, empty / tiny image, no camera_info, no depth, tf not available) or
+of the model (file missing or refused) is logged once clearly and then throttled; the node keeps
+running and serves what it can (detections without heights, or an annotated image saying that no
+model is loaded).
+"""
+import threading
+import time
+
+import numpy as np
+import rospy
+import tf2_ros
+from orchard_msgs.msg import TreeArray, TreeDetection, TreeDetectionArray
+from sensor_msgs.msg import CameraInfo, Image
+
+from . import ros_conversions as rc
+from .annotate import annotate
+from .darknet_cfg import MODEL_NAMES, default_weights
+from .detect import DetectorConfig, detect
+from .height import HeightConfig, box_heights, scale_depth_to_image
+
+METHODS = {"yolov3-tiny": TreeDetection.METHOD_YOLOV3_TINY, "yolov3": TreeDetection.METHOD_YOLOV3}
+
+
+def _param_block(ns, cls):
+    """Dataclass from the private parameters under ns/ (the dataclass default for a missing key)."""
+    values = {}
+    for name in cls.__dataclass_fields__:
+        key = "~%s/%s" % (ns, name)
+        if rospy.has_param(key):
+            values[name] = rospy.get_param(key)
+    return cls.from_dict(values)
+
+
+class YoloDetectorNode:
+    def __init__(self):
+        self.det_cfg = _param_block("detector", DetectorConfig)
+        self.height_cfg = _param_block("height", HeightConfig)
+        self.model_name = rospy.get_param("~model", "yolov3-tiny")
+        self.weights = rospy.get_param("~weights", "") or default_weights(self.model_name)
+        self.runtime = rospy.get_param("~runtime", "onnxruntime")
+        self.int8_model = rospy.get_param("~int8_model", "")
+        self.threads = int(rospy.get_param("~threads", 2))
+        self.map_frame = rospy.get_param("~map_frame", "map")
+        self.use_depth = bool(rospy.get_param("~use_depth", True))
+        self.depth_max_age = float(rospy.get_param("~depth_max_age", 0.1))
+        self.tf_timeout = float(rospy.get_param("~tf_timeout", 0.05))
+        self.min_image_side = int(rospy.get_param("~min_image_side", 32))
+        self.publish_annotated = bool(rospy.get_param("~publish_annotated", True))
+        self.throttle = float(rospy.get_param("~log_throttle", 5.0))
+        self.model_retry = float(rospy.get_param("~model_retry", 30.0))
+        self.method = METHODS.get(self.model_name, self.model_name)
+
+        self.lock = threading.Lock()
+        self.runner, self.model_error, self.last_model_try = None, "not loaded yet", 0.0
+        self.intr, self.info_frame = None, None
+        self.depth, self.depth_stamp = None, None
+        self.tree_ids, self.tree_pos, self.trees_frame = None, None, None
+        self.warned = set()
+
+        self.tf_buffer = tf2_ros.Buffer(cache_time=rospy.Duration(10.0))
+        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self.pub = rospy.Publisher("yolo/detections", TreeDetectionArray, queue_size=5)
+        self.pub_depth = rospy.Publisher("yolo/detections_depth", TreeDetectionArray, queue_size=5)
+        self.pub_image = rospy.Publisher("yolo/image_annotated", Image, queue_size=2)
+        self._load_model()
+        rospy.loginfo("[yolo_detector] model %s, weights %s, runtime %s, %d threads; detector %s; height %s; "
+                      "map frame %s, depth %s" % (self.model_name, self.weights or "(none)", self.runtime,
+                                                  self.threads, self.det_cfg.to_dict(), self.height_cfg.to_dict(),
+                                                  self.map_frame, "on" if self.use_depth else "off"))
+        rospy.Subscriber("camera/color/camera_info", CameraInfo, self._on_info, queue_size=1)
+        rospy.Subscriber("trees/map", TreeArray, self._on_trees, queue_size=1)
+        if self.use_depth:
+            rospy.Subscriber("camera/aligned_depth_to_color/image_raw", Image, self._on_depth, queue_size=1,
+                             buff_size=2 ** 24)
+        rospy.Subscriber("camera/color/image_raw", Image, self._on_image, queue_size=1, buff_size=2 ** 24)
+
+    # -- logging: once clearly, then throttled --------------------------------------------------
+    def _problem(self, key, text, level="warn"):
+        log = {"warn": (rospy.logwarn, rospy.logwarn_throttle), "error": (rospy.logerr, rospy.logerr_throttle)}[level]
+        if key not in self.warned:
+            self.warned.add(key)
+            log[0]("[yolo_detector] " + text)
+        else:
+            log[1](self.throttle, "[yolo_detector] " + text)
+
+    def _ok(self, key):
+        self.warned.discard(key)
+
+    # -- model -------------------------------------------------------------------------------
+    def _load_model(self):
+        from .export import make_runner
+        self.last_model_try = time.time()
+        try:
+            if not self.weights:
+                raise ValueError("no weights: ~weights is empty and the package ships none for %r" % self.model_name)
+            cfg = self.model_name if self.model_name in MODEL_NAMES and not str(self.weights).endswith(".onnx") \
+                else None
+            if str(self.weights).endswith(".weights"):
+                cfg = self.model_name
+            runner, _ = make_runner(self.weights, cfg, self.runtime, self.threads, self.det_cfg.img_size,
+                                    self.int8_model or None)
+            self.runner, self.model_error = runner, None
+            rospy.loginfo("[yolo_detector] loaded %s (%s)" % (self.weights, self.runtime))
+        except Exception as exc:  # any failure: report, keep running
+            self.runner = None
+            self.model_error = "%s: %s" % (type(exc).__name__, exc)
+            self._problem("model", "cannot load model %s (%s): %s; not detecting (retry every %.0f s)"
+                          % (self.weights or "(none)", self.runtime, self.model_error, self.model_retry), "error")
+
+    # -- inputs ------------------------------------------------------------------------------
+    def _on_info(self, msg):
+        try:
+            self.intr = rc.intrinsics_from_camera_info(msg)
+            self.info_frame = msg.header.frame_id
+            self._ok("info")
+        except ValueError as exc:
+            self._problem("info", "camera_info unusable: %s" % exc)
+
+    def _on_trees(self, msg):
+        ids, pos = rc.trees_from_msg(msg)
+        with self.lock:
+            self.tree_ids, self.tree_pos, self.trees_frame = ids, pos, msg.header.frame_id or self.map_frame
+
+    def _on_depth(self, msg):
+        try:
+            d = rc.depth_to_meters(msg)
+        except rc.ImageError as exc:
+            self._problem("depth_" + exc.kind, "aligned depth ignored: %s" % exc)
+            return
+        with self.lock:
+            self.depth, self.depth_stamp = d, msg.header.stamp
+        self._ok("depth_encoding")
+        self._ok("depth_layout")
+
+    def _depth_for(self, stamp, width, height):
+        with self.lock:
+            d, ds = self.depth, self.depth_stamp
+        if d is None:
+            return None
+        if abs((ds - stamp).to_sec()) > self.depth_max_age:
+            self._problem("depth_age", "aligned depth is %.3f s from the colour image (> depth_max_age %.3f s): "
+                          "not used" % (abs((ds - stamp).to_sec()), self.depth_max_age))
+            return None
+        return scale_depth_to_image(d, width, height)
+
+    def _T_camera_map(self, frame, stamp):
+        with self.lock:
+            ids, pos, tframe = self.tree_ids, self.tree_pos, self.trees_frame
+        if ids is None or not len(ids):
+            return None, None, None
+        try:
+            t = self.tf_buffer.lookup_transform(frame, tframe, stamp, rospy.Duration(self.tf_timeout))
+        except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException) as exc:
+            self._problem("tf", "no transform %s -> %s at the image stamp (%s): distance from depth instead"
+                          % (tframe, frame, type(exc).__name__))
+            return None, None, None
+        self._ok("tf")
+        return rc.matrix_from_transform(t.transform), ids, pos
+
+    # -- the frame -----------------------------------------------------------------------------
+    def _on_image(self, msg):
+        t0 = time.time()
+        try:
+            rgb = rc.image_to_rgb(msg)
+        except rc.ImageError as exc:
+            self._problem("image_" + exc.kind, "colour image ignored: %s" % exc, "error")
+            return
+        h, w = rgb.shape[:2]
+        if min(h, w) < self.min_image_side:
+            self._problem("tiny", "colour image %dx%d smaller than min_image_side %d: ignored"
+                          % (w, h, self.min_image_side))
+            return
+        if self.runner is None:
+            if time.time() - self.last_model_try > self.model_retry:
+                self._load_model()
+            if self.runner is None:
+                self._problem("model", "no model loaded (%s): not detecting" % self.model_error, "error")
+                if self.publish_annotated and self.pub_image.get_num_connections():
+                    self.pub_image.publish(rc.rgb_to_image_msg(
+                        annotate(rgb, np.zeros((0, 6)), [], banner="no model: %s" % self.model_error), msg.header))
+                return
+        try:
+            det = detect(self.runner, rgb, self.det_cfg)
+        except Exception as exc:
+            self._problem("detect", "detection failed: %s: %s" % (type(exc).__name__, exc), "error")
+            return
+        intr = rc.scaled_intrinsics(self.intr, w, h)
+        if intr is None:
+            self._problem("info", "no camera_info on camera/color/camera_info yet: heights and positions are NaN")
+        depth = self._depth_for(msg.header.stamp, w, h) if self.use_depth else None
+        T, ids, pos = self._T_camera_map(msg.header.frame_id, msg.header.stamp) if intr is not None else (None,) * 3
+        hs = [box_heights(d, intr, self.height_cfg, depth, T, ids, pos) for d in det]
+        dt = time.time() - t0
+        self.pub.publish(rc.detection_array_msg(msg.header, [rc.detection_msg(d, self.method, b) for d, b in
+                                                             zip(det, hs)], dt))
+        self.pub_depth.publish(rc.detection_array_msg(
+            msg.header, [rc.detection_msg(d, self.method, b, use_depth_height=True) for d, b in zip(det, hs)], dt))
+        if self.publish_annotated and self.pub_image.get_num_connections():
+            self.pub_image.publish(rc.rgb_to_image_msg(annotate(rgb, det, hs), msg.header))
+
+
+def main():
+    rospy.init_node("yolo_detector")
+    try:
+        YoloDetectorNode()
+    except ValueError as exc:   # a bad parameter: name it and stop
+        rospy.logfatal("[yolo_detector] bad parameter: %s" % exc)
+        return 2
+    rospy.spin()
+    return 0

@@ -1,0 +1,6 @@
+# Lets the unit tests import the ROS-free core without a built workspace.
+import os
+import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "src"))
+sys.path.insert(0, os.path.dirname(__file__))

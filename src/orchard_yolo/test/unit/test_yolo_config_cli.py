@@ -1,0 +1,57 @@
+"""One default per parameter: the YAML files equal the dataclasses; the command lines run."""
+import json
+import os
+
+import yaml
+
+from orchard_yolo.cli import CONFIG_DIR, evaluate_main, export_main, info_main
+from orchard_yolo.data import Augment
+from orchard_yolo.detect import DetectorConfig
+from orchard_yolo.height import HeightConfig
+from orchard_yolo.model import build_model
+from orchard_yolo.checkpoint import save_model
+from orchard_yolo.train import TrainConfig
+from yolo_synthetic import make_dataset
+
+
+def _yaml(name):
+    with open(os.path.join(CONFIG_DIR, name)) as f:
+        return yaml.safe_load(f)
+
+
+def test_node_yaml_blocks_equal_dataclasses_and_keys():
+    y = _yaml("yolo_detector.yaml")
+    assert y["detector"] == DetectorConfig().to_dict()
+    assert y["height"] == HeightConfig().to_dict()
+    for key in ("model", "weights", "runtime", "threads", "map_frame", "use_depth", "depth_max_age",
+                "tf_timeout", "min_image_side", "publish_annotated", "log_throttle", "model_retry", "int8_model"):
+        assert key in y, key
+
+
+def test_train_yaml_equals_dataclass():
+    y = _yaml("train.yaml")
+    aug = y.pop("augment")
+    d = TrainConfig().to_dict()
+    assert aug == d.pop("augment") == Augment().__dict__
+    assert y == d
+
+
+def test_info_and_evaluate_and_export(tmp_path, capsys):
+    assert info_main([]) == 0
+    assert "61523734" in capsys.readouterr().out
+    data = make_dataset(str(tmp_path / "ds"), n_train=2, n_valid=1, n_test=2, size=64)
+    w = str(tmp_path / "m.pt")
+    save_model(w, build_model("yolov3-tiny"))
+    js = str(tmp_path / "e.json")
+    for runtime in ("torch", "onnxruntime"):
+        assert evaluate_main(["--weights", w, "--data", data, "--img-size", "64", "--runtime", runtime,
+                              "--json", js, "--quiet"]) == 0
+        out = json.load(open(js))
+        assert set(out["report"]) >= {"iou_0.25", "iou_0.50", "iou_0.75", "fps", "layers", "parameters"}
+        assert out["report"]["layers"] == 24
+    assert "IoU 50" in capsys.readouterr().out
+    assert export_main(["--weights", w, "--onnx", str(tmp_path / "m.onnx"), "--darknet", str(tmp_path / "m.weights"),
+                        "--compact", str(tmp_path / "c.pt"), "--img-size", "64"]) == 0
+    for f in ("m.onnx", "m.weights", "c.pt"):
+        assert (tmp_path / f).exists()
+    assert evaluate_main(["--weights", w, "--data", "/nonexistent", "--quiet"]) == 2

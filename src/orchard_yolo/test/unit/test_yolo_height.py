@@ -1,0 +1,68 @@
+"""Height from a box: the paper's pinhole relation with the map distance, and the stem depth."""
+import math
+
+import numpy as np
+import pytest
+
+from orchard_yolo.height import (HeightConfig, HeightConfigError, Intrinsics, box_heights, match_mapped_tree,
+                                 pinhole_height, stem_depth, stem_region)
+
+INTR = Intrinsics(640, 480, 500.0, 500.0, 320.0, 240.0)
+# camera optical frame = map rotated: map x forward -> optical z, map y left -> optical -x, map z up -> -y
+R = np.array([[0, -1, 0], [0, 0, -1], [1, 0, 0]], dtype=float)
+T_CAM_MAP = np.eye(4)
+T_CAM_MAP[:3, :3] = R
+T_CAM_MAP[:3, 3] = R @ -np.array([0.0, 0.0, 1.5])     # camera 1.5 m above the map origin
+
+
+def test_pinhole_height():
+    assert pinhole_height(200, 2.5, 500) == pytest.approx(1.0)
+    assert math.isnan(pinhole_height(200, float("nan"), 500))
+    assert math.isnan(pinhole_height(200, 2.0, 0))
+
+
+def test_stem_region_and_depth_median():
+    cfg = HeightConfig()
+    box = (100, 50, 200, 450)
+    assert stem_region(box, cfg, 640, 480) == (140, 290, 160, 430)
+    depth = np.full((480, 640), 9.0, np.float32)
+    depth[290:430, 140:160] = 2.0
+    depth[290:300, 140:160] = np.nan            # holes are ignored
+    assert stem_depth(depth, box, cfg) == pytest.approx(2.0)
+    depth[:] = np.nan
+    assert math.isnan(stem_depth(depth, box, cfg))
+    with pytest.raises(HeightConfigError, match="stem_x_min"):
+        HeightConfig(stem_x_min=0.7, stem_x_max=0.6).validate()
+
+
+def test_mapped_tree_matching():
+    ids = np.array([7, 8, 9])
+    trees = np.array([[3.0, 0.0, 0.0], [3.0, -1.0, 0.0], [-2.0, 0.0, 0.0]])   # 9 is behind the camera
+    # tree 7 straight ahead at 3 m projects to u = 320; tree 8 (1 m right) to u = 320 + 500 / 3
+    tid, z = match_mapped_tree((250, 10, 390, 470), INTR, T_CAM_MAP, ids, trees, 0.1)
+    assert (tid, z) == (7, pytest.approx(3.0))
+    tid, z = match_mapped_tree((440, 10, 520, 470), INTR, T_CAM_MAP, ids, trees, 0.1)
+    assert (tid, z) == (8, pytest.approx(3.0))
+    assert match_mapped_tree((0, 0, 50, 50), INTR, T_CAM_MAP, ids, trees, 0.1)[0] == -1
+
+
+def test_box_heights_map_then_depth_fallback():
+    cfg = HeightConfig()
+    ids, trees = np.array([7]), np.array([[3.0, 0.0, 0.0]])
+    box = (250, 40, 390, 440)                        # 400 px tall, inside the image
+    depth = np.full((480, 640), 2.9, np.float32)
+    b = box_heights(box, INTR, cfg, depth, T_CAM_MAP, ids, trees)
+    assert b.distance_source == "map" and b.tree_id == 7
+    assert b.height_paper == pytest.approx(400 * 3.0 / 500)         # 2.4 m
+    assert b.height_depth == pytest.approx(400 * 2.9 / 500)
+    assert b.width_paper == pytest.approx(140 * 3.0 / 500)
+    assert b.position[2] == pytest.approx(3.0) and b.position[0] == pytest.approx(0.0)
+    b = box_heights(box, INTR, cfg, depth)          # no map: the paper's height uses the depth distance
+    assert b.distance_source == "depth" and b.tree_id == -1
+    assert b.height_paper == pytest.approx(b.height_depth)
+    b = box_heights(box, INTR, cfg)                 # neither
+    assert b.distance_source == "none" and math.isnan(b.height_paper) and math.isnan(b.height_depth)
+    b = box_heights((250, 0, 390, 440), INTR, cfg, depth)   # touches the top border: not the whole tree
+    assert math.isnan(b.height_paper) and not b.full_box
+    b = box_heights(box, None, cfg, depth)          # no camera_info
+    assert math.isnan(b.height_paper) and b.distance_depth == pytest.approx(2.9)
