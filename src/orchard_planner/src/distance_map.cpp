@@ -196,10 +196,26 @@ bool DistanceMap::isFree(const Vec3& p, double r) const
     return false;
   if (clearance(p) > r)
     return true;
-  // Exact: every obstacle voxel whose cube meets the sphere, slice by slice (the cells whose
-  // cubes meet the sphere's chord in x, then y, then z). The distance map's box covers the query
-  // box grown by r + one voxel, so none is missed.
+  return nearestWithin(p, r, true) > r;
+}
+
+double DistanceMap::distanceWithin(const Vec3& p, double reach) const
+{
+  if (!edt_ || !query_box_.contains(p))
+    return -std::numeric_limits<double>::infinity();
+  const double bound = clearance(p);
+  if (bound >= reach)
+    return bound;
+  return std::min(nearestWithin(p, reach, false), reach);
+}
+
+double DistanceMap::nearestWithin(const Vec3& p, double r, bool stop_at_first) const
+{
+  // Every obstacle voxel whose cube meets the sphere, slice by slice (the cells whose cubes meet
+  // the sphere's chord in x, then y, then z). The distance map's box covers the query box grown
+  // by the largest radius + one voxel, so none is missed.
   const double h = 0.5 * resolution_, obstacle = 0.5 * resolution_;
+  double nearest = std::numeric_limits<double>::infinity();
   const int i0 = std::max<int>(tree_->coordToKey(p.x - r), key_min_[0]);
   const int i1 = std::min<int>(tree_->coordToKey(p.x + r), key_max_[0]);
   for (int i = i0; i <= i1; ++i)
@@ -225,12 +241,18 @@ bool DistanceMap::isFree(const Vec3& p, double r) const
       for (int k = k0; k <= k1; ++k)
       {
         key[2] = static_cast<octomap::key_type>(k);
-        if (edt_->edt.getDistance_unsafe(key) < obstacle)
-          return false;
+        if (edt_->edt.getDistance_unsafe(key) >= obstacle)
+          continue;
+        const double dz = std::max(std::fabs(p.z - tree_->keyToCoord(key[2])) - h, 0.0);
+        const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
+        if (d < nearest)
+          nearest = d;
+        if (stop_at_first && d <= r)
+          return d;
       }
     }
   }
-  return true;
+  return nearest;
 }
 
 }  // namespace orchard_planner

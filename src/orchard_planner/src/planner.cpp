@@ -101,52 +101,73 @@ double wrapAngle(double a)
   return std::atan2(std::sin(a), std::cos(a));
 }
 
-/// Sphere-traced segment check shared by the motion validator and the direct connection.
-/// Returns true when every point of a -> b is free; else *last_valid (if given) gets the
-/// fraction of the segment known valid.
+/// What tracing a segment found.
+struct Trace
+{
+  bool ok = false;
+  double last_valid = 0.0;  ///< fraction of the segment proved free (from its start)
+  double lowest = std::numeric_limits<double>::infinity();  ///< m, lower bound of the distance along the segment
+  Vec3 stop;                ///< where it stopped when !ok
+  bool crawling = false;    ///< stopped because the clearance left was too small to advance
+};
+
+/// Sphere-traced segment check shared by the motion validator, the direct connection and the
+/// final re-check. At each point p it takes the distance d to the nearest obstacle cube (exact
+/// when d < radius + step, else a lower bound) and moves on by d - radius: every point of the
+/// segment in between is then farther than radius from every obstacle, so the answer holds for
+/// the whole segment, not only at samples. Where d - radius is under a fifth of the step the
+/// segment is refused rather than crawled along (it grazes an obstacle within millimetres).
 class SegmentChecker
 {
 public:
-  SegmentChecker(const DistanceMap* map, double radius, double step) : map_(map), radius_(radius), step_(step) {}
+  SegmentChecker(const DistanceMap* map, double radius, double step)
+    : map_(map), radius_(radius), step_(step), min_advance_(0.2 * step)
+  {
+  }
 
   bool check(const Vec3& a, const Vec3& b, double* last_valid = nullptr) const
   {
+    const Trace t = trace(a, b);
+    if (last_valid)
+      *last_valid = t.last_valid;
+    return t.ok;
+  }
+
+  Trace trace(const Vec3& a, const Vec3& b) const
+  {
+    Trace out;
     const double length = distance(a, b);
-    if (length <= 0.0)
+    double t = 0.0, previous_t = 0.0, previous_d = 0.0;
+    for (int k = 0;; ++k)
     {
-      if (last_valid)
-        *last_valid = 0.0;
-      return map_->isFree(b, radius_);
-    }
-    double t = 0.0, known = 0.0;
-    while (t < length)
-    {
-      const Vec3 p = lerp(a, b, t / length);
-      const double certified = map_->clearance(p) - radius_;
-      double advance = step_;
-      if (certified >= step_)
-        advance = certified;  // the ball of this radius around p is free
-      else if (!map_->isFree(p, radius_))
+      const Vec3 p = length > 0.0 ? lerp(a, b, t / length) : b;
+      const double d = map_->distanceWithin(p, radius_ + step_);
+      // Between two points h apart with distances d0, d1, every point is at least
+      // (d0 + d1 - h) / 2 from the obstacles (triangle inequality from both ends).
+      out.lowest = std::min(out.lowest, k == 0 ? d : 0.5 * (previous_d + d - (t - previous_t)));
+      previous_t = t;
+      previous_d = d;
+      const double margin = d - radius_;
+      if (!(margin > 0.0) || (t < length && margin < min_advance_))
       {
-        if (last_valid)
-          *last_valid = known / length;
-        return false;
+        out.last_valid = length > 0.0 ? t / length : 0.0;
+        out.stop = p;
+        out.crawling = margin > 0.0;
+        return out;
       }
-      known = std::min(length, t + (certified > 0.0 ? certified : 0.0));
-      t += advance;
+      if (t >= length)
+      {
+        out.ok = true;
+        out.last_valid = 1.0;
+        return out;
+      }
+      t = std::min(length, t + margin);
     }
-    if (!map_->isFree(b, radius_))
-    {
-      if (last_valid)
-        *last_valid = known / length;
-      return false;
-    }
-    return true;
   }
 
 private:
   const DistanceMap* map_;
-  double radius_, step_;
+  double radius_, step_, min_advance_;
 };
 
 class ValidityChecker : public ob::StateValidityChecker
@@ -377,16 +398,11 @@ bool Planner::isValid(const Vec3& p) const
 
 bool Planner::checkPath(const std::vector<Pose>& path, std::string* why, double* min_clearance) const
 {
-  double lowest = std::numeric_limits<double>::infinity();
-  auto fail = [&](const Vec3& p, const char* what) {
+  auto fail = [&](const Vec3& p, const std::string& what) {
     if (why)
-    {
-      std::ostringstream s;
-      s << "path point " << point(p) << " " << what;
-      *why = s.str();
-    }
+      *why = "path point " + point(p) + " " + what;
     if (min_clearance)
-      *min_clearance = std::min(lowest, distance_.clearance(p));
+      *min_clearance = distance_.ready() ? distance_.distanceWithin(p, config_.collisionRadius() + checkStep()) : 0.0;
     return false;
   };
   if (path.empty())
@@ -395,25 +411,24 @@ bool Planner::checkPath(const std::vector<Pose>& path, std::string* why, double*
       *why = "empty path";
     return false;
   }
-  const double step = checkStep(), radius = config_.collisionRadius();
-  for (std::size_t i = 0; i < path.size(); ++i)
+  for (const Pose& pose : path)
   {
-    const Vec3 a = position(path[i]);
-    const Vec3 b = position(path[i + 1 < path.size() ? i + 1 : i]);
-    const double length = distance(a, b);
-    const int n = std::max(1, static_cast<int>(std::ceil(length / step)));
-    for (int k = 0; k <= (i + 1 < path.size() ? n - 1 : 0); ++k)
-    {
-      const Vec3 p = lerp(a, b, static_cast<double>(k) / n);
-      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
-        return fail(p, "is not finite");
-      if (!bounds_.contains(p))
-        return fail(p, "is outside the planning bounds");
-      if (!distance_.isFree(p, radius))
-        return fail(p, "is within the collision radius of an obstacle voxel");
-      // isFree proved the true distance > radius even where the distance map's bound is lower.
-      lowest = std::min(lowest, std::max(distance_.clearance(p), radius));
-    }
+    const Vec3 p = position(pose);
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+      return fail(p, "is not finite");
+    if (!bounds_.contains(p))  // the bounds are a box: its segments stay inside when the vertices do
+      return fail(p, "is outside the planning bounds");
+  }
+  const SegmentChecker segment(&distance_, config_.collisionRadius(), checkStep());
+  double lowest = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i == 0 || i + 1 < path.size(); ++i)
+  {
+    const Trace t = segment.trace(position(path[i]), position(path[i + 1 < path.size() ? i + 1 : i]));
+    if (!t.ok)
+      return fail(t.stop, t.crawling ? "grazes an obstacle voxel (clearance beyond the collision radius under "
+                                           "a fifth of the check step)" :
+                                       "is within the collision radius of an obstacle voxel");
+    lowest = std::min(lowest, t.lowest);
   }
   if (min_clearance)
     *min_clearance = std::min(lowest, distance_.maxDistance());

@@ -72,6 +72,10 @@ public:
   /// false outside the query box given to build(). r must be <= options.radius given to build().
   bool isFree(const Vec3& p, double r) const;
 
+  /// Distance (m) from p to the nearest obstacle voxel's cube: exact when it is below `reach`,
+  /// else a lower bound >= reach; -infinity outside the query box. reach must be <= options.radius + one voxel.
+  double distanceWithin(const Vec3& p, double reach) const;
+
   /// Distances are clamped here (m): clearance() never exceeds it.
   double maxDistance() const { return max_distance_; }
   /// Voxel size of the map the distance map was built on (m).
@@ -85,6 +89,10 @@ public:
   const Box3& box() const { return box_; }
 
 private:
+  /// Smallest distance from p to an obstacle cube meeting the sphere of radius r (+infinity when
+  /// none); with stop_at_first, the first one found within r.
+  double nearestWithin(const Vec3& p, double r, bool stop_at_first) const;
+
   struct Impl;
   std::unique_ptr<octomap::OcTree> tree_;  // the (possibly coarsened) tree the EDT refers to
   std::unique_ptr<Impl> edt_;

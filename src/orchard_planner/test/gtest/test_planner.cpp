@@ -182,6 +182,38 @@ TEST(Planner, WallWithGapIsPassedThroughTheGap)
   }
 }
 
+// Done means: a segment that grazes an obstacle between the check's sample points is refused.
+// The line passes a voxel's vertical edge at its closest 0.5 mm inside the collision radius,
+// halfway between two of the check's points (2.04 m at a 0.05 m step: 41 pieces, the closest
+// approach in the middle of the 21st), where both of those points are clear.
+TEST(Planner, CheckPathCatchesAGrazeBetweenSamples)
+{
+  std::unique_ptr<octomap::OcTree> map(new octomap::OcTree(0.1));
+  addBox(map.get(), Vec3{ 0.0, 0.0, -0.1 }, Vec3{ 0.1, 0.1, 0.0 }, true);  // the map's extent
+  addBox(map.get(), Vec3{ 9.9, 9.9, 3.9 }, Vec3{ 10.0, 10.0, 4.0 }, true);
+  addBox(map.get(), Vec3{ 5.0, 5.0, 1.5 }, Vec3{ 5.1, 5.1, 1.6 }, true);  // the grazed voxel
+  PlannerConfig config = testConfig();
+  Planner planner(config);
+  ASSERT_EQ(planner.setMap(*map), "");
+  const double r = config.collisionRadius(), half = 1.02;
+  auto line = [&](double closest) {
+    const double s = std::sqrt(0.5), ex = 5.1 + closest * s, ey = 5.1 + closest * s;
+    return std::vector<Pose>{ Pose{ ex - half * s, ey + half * s, 1.55, 0.0 },
+                              Pose{ ex + half * s, ey - half * s, 1.55, 0.0 } };
+  };
+  std::string why;
+  double clearance = 0.0;
+  const std::vector<Pose> grazing = line(r - 0.0005);
+  ASSERT_TRUE(test::pathClear(*map, { grazing.front() }, r, 1.0));
+  EXPECT_FALSE(test::pathClear(*map, grazing, r, 0.001));
+  EXPECT_FALSE(planner.checkPath(grazing, &why)) << "a graze between samples was let through";
+  EXPECT_NE(why.find("path point"), std::string::npos) << why;
+  const std::vector<Pose> clear = line(r + 0.02);
+  EXPECT_TRUE(planner.checkPath(clear, &why, &clearance)) << why;
+  EXPECT_GT(clearance, r);  // a lower bound of the true closest approach, r + 0.02
+  EXPECT_LE(clearance, r + 0.02 + 1e-9);
+}
+
 // Done means: start in collision is refused; goal in collision, out of bounds likewise.
 TEST(Planner, RefusesInvalidStartAndGoal)
 {
