@@ -17,7 +17,7 @@ test: build
 	@bash -c 'source $(ROOT)/env.sh && /usr/bin/python3 $(ROOT)/scripts/run_tests.py'
 
 bench: build
-	@bash -c 'source $(ROOT)/env.sh && /usr/bin/python3 $(ROOT)/scripts/run_benchmarks.py'
+	@bash -c 'source $(ROOT)/env.sh && $(ROOT)/.venv/bin/python $(ROOT)/scripts/run_benchmarks.py'
 
 demo: build
 	@bash -c 'source $(ROOT)/env.sh && bash $(ROOT)/scripts/demo.sh "$(OUTPUT)"'

@@ -14,6 +14,8 @@ import subprocess
 import sys
 import time
 
+import cpuinfo
+
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
 
 
@@ -26,14 +28,7 @@ def discover():
 
 
 def cpu_model():
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown CPU"
+    return cpuinfo.get_cpu_info().get("brand_raw") or platform.processor() or "unknown CPU"
 
 
 def main():

@@ -23,6 +23,7 @@ import time
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "src"))
 
 import numpy as np  # noqa: E402
+import cpuinfo  # noqa: E402
 
 from orchard_sim import mesh, orchard  # noqa: E402
 from orchard_sim.camera_model import CameraConfig  # noqa: E402
@@ -34,14 +35,7 @@ from orchard_sim.world_config import WorldConfig  # noqa: E402
 
 
 def cpu_model():
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown CPU"
+    return cpuinfo.get_cpu_info().get("brand_raw") or platform.processor() or "unknown CPU"
 
 
 def median_s(fn, repeat):

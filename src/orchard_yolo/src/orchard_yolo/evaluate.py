@@ -12,6 +12,7 @@ import os
 import platform
 import time
 
+import cpuinfo
 import numpy as np
 
 from .data import YoloDataset, load_image_rgb
@@ -28,14 +29,7 @@ PAPER_TABLE1 = {            # the paper's table 1: precision, recall (%), layers
 
 
 def cpu_name():
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown CPU"
+    return cpuinfo.get_cpu_info().get("brand_raw") or platform.processor() or "unknown CPU"
 
 
 def ground_truth_boxes(labels, width, height):
