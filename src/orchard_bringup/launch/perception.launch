@@ -1,7 +1,9 @@
 <launch>
   <!-- Perception on the camera topics, live (mission.launch) or from a bag (playback.launch):
-       the paper's point cloud pipeline (orchard_pcp, fast configuration: the same answers) and
-       YOLOv3-tiny or YOLOv3 on RGB (orchard_yolo). Topics follow realsense-ros (DESIGN.md). -->
+       the paper's point cloud pipeline (orchard_pcp, fast configuration: the same answers),
+       YOLOv3-tiny or YOLOv3 on RGB (orchard_yolo), and tree_fusion (per-tree fusion of both, the
+       fused detector, the section 8 evaluation; /tree_fusion/save writes OUTPUT/perception.json).
+       Topics follow realsense-ros (DESIGN.md). -->
   <arg name="camera" default="camera" doc="realsense-ros namespace of the colour and depth topics"/>
   <arg name="pcp_input" default="cloud" doc="cloud: /camera/depth/color/points; depth: depth image + camera_info"/>
   <arg name="pcp_fast" default="true" doc="orchard_pcp's fast configuration (same detections as the paper's order)"/>
@@ -11,6 +13,11 @@
   <arg name="yolo_runtime" default="onnxruntime" doc="onnxruntime | onnxruntime-int8 | torch"/>
   <arg name="trees" default="/trees/map" doc="mapped trees the detections are matched to"/>
   <arg name="map_frame" default="map"/>
+  <arg name="fusion" default="true" doc="run tree_fusion"/>
+  <arg name="output" default="" doc="folder of perception.json and frames/ (empty: /tree_fusion/save refuses)"/>
+  <arg name="source" default="live" doc="live | bag, written into perception.json"/>
+  <arg name="gate" default="$(eval arg('source') == 'live')" doc="only frames while /mission/recording is true count (default: true live, false for bags)"/>
+  <arg name="fusion_config" default="$(find orchard_bringup)/config/fusion.yaml" doc="tree_fusion parameters"/>
 
   <include file="$(find orchard_pcp)/launch/pcp.launch">
     <arg name="input" value="$(arg pcp_input)"/>
@@ -28,4 +35,14 @@
     <arg name="camera" value="$(arg camera)"/>
     <arg name="trees" value="$(arg trees)"/>
   </include>
+  <node if="$(arg fusion)" pkg="orchard_bringup" type="tree_fusion" name="tree_fusion" output="screen">
+    <rosparam command="load" file="$(arg fusion_config)"/>
+    <param name="map_frame" value="$(arg map_frame)"/>
+    <param name="node/output" value="$(arg output)"/>
+    <param name="node/use_gate" value="$(arg gate)"/>
+    <param name="node/source" value="$(arg source)"/>
+    <remap from="trees/map" to="$(arg trees)"/>
+    <remap from="camera/color/image_raw" to="/$(arg camera)/color/image_raw"/>
+    <remap from="camera/color/camera_info" to="/$(arg camera)/color/camera_info"/>
+  </node>
 </launch>

@@ -1,0 +1,109 @@
+"""perception.json (the schema of /work/notes/contracts.md, plus a few keys) and its atomic write.
+
+FPS of a method = 1 / mean ``processing_time`` of its TreeDetectionArrays (the detector's own wall
+time per frame, so a method that was idle between frames is not flattered, nor one that waited for
+the CPU behind the other penalised by the waiting); the fused detector's time is the sum of its
+PCP and YOLO frames' times (it needs both). A method that did not run is ``{"ran": false,
+"reason": ...}``, never zeros. NaN is written as null (JSON has no NaN).
+"""
+import json
+import math
+import os
+import platform
+import tempfile
+
+from .height_table import height_table
+
+YOLO_MODELS = ("yolov3-tiny", "yolov3")
+
+
+def cpu_name():
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown CPU"
+
+
+def clean(x):
+    """The document with NaN / inf as None and NumPy scalars as Python numbers."""
+    if isinstance(x, dict):
+        return {str(k): clean(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [clean(v) for v in x]
+    if hasattr(x, "item") and not isinstance(x, (str, bytes)):
+        x = x.item()
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x
+
+
+def build(session, source="live", yolo_info=None, examples=(), machine=None, reasons=None):
+    """The perception.json dict of a FusionSession.
+
+    yolo_info: {model: {"layers", "parameters", ...}} (orchard_yolo's model summary);
+    examples: [{"file", "stamp", "methods"}]; reasons: {method: why it did not run}."""
+    reasons = dict(reasons or {})
+    has_truth = session.truth_trees is not None
+    has_frames = bool(session.truth_frames) or any(s.frames for s in session.scores.values())
+    methods = {}
+    pcp = session.stats.get("pcp")
+    if pcp and pcp.frames:
+        methods["pcp"] = pcp.summary()
+        if has_truth and session.scores["pcp"].frames:
+            methods["pcp"]["evaluation"] = session.scores["pcp"].summary()
+    else:
+        methods["pcp"] = dict(ran=False, reason=reasons.get("pcp", "no /pcp/detections frame received"))
+    for m in sorted(set(YOLO_MODELS) | set(session.yolo_methods)):
+        st = session.stats.get(m)
+        if st and st.frames:
+            methods[m] = st.summary()
+            methods[m].update((yolo_info or {}).get(m, {}))
+            if m in session.yolo_scores:
+                methods[m]["evaluation"] = session.yolo_scores[m].summary()
+        else:
+            methods[m] = dict(ran=False, reason=reasons.get(m, "no /yolo/detections frame with method %s" % m))
+    fused = session.stats.get("fused")
+    if fused and fused.frames:
+        methods["fused"] = fused.summary()
+        methods["fused"]["unpaired_pcp_frames"] = session.unpaired_pcp
+        if has_truth and session.scores["fused"].frames:
+            methods["fused"]["evaluation"] = session.scores["fused"].summary()
+    else:
+        methods["fused"] = dict(ran=False, reason=reasons.get(
+            "fused", "no PCP frame had a YOLO frame within %.3f s" % session.cfg.fused_pair_max_dt))
+    trees = session.trees()
+    doc = dict(source=source, machine=machine or cpu_name(), methods=methods, trees=trees,
+               examples=list(examples), gated_frames=session.gated_frames,
+               config=session.cfg.as_dict(), map_used=bool(session.map_trees))
+    if has_truth:
+        ran = [m for m in ["pcp"] + sorted(session.yolo_methods) if methods.get(m, {}).get("ran")]
+        names = ran + ["%s/%s" % (m, "depth" if session.cfg.fusion_yolo_height == "paper" else "paper")
+                       for m in sorted(session.yolo_methods) if methods.get(m, {}).get("ran")]
+        if methods["fused"].get("ran"):
+            names.append("fused")
+        seen = dict(session.seen) if has_frames else None
+        doc["height"] = height_table(trees, names, seen, session.cfg.evaluation_min_seen)
+        doc["trunk_diameter"] = height_table(trees, names, seen, session.cfg.evaluation_min_seen, "trunk_diameter")
+        doc["crown_width"] = height_table(trees, names, seen, session.cfg.evaluation_min_seen, "crown_width")
+        doc["trees_seen"] = {str(k): v for k, v in sorted(session.seen.items())}
+        doc["truth_frames"] = dict(session.truth_counts)
+    return clean(doc)
+
+
+def write_atomic(path, data):
+    """Writes JSON (or bytes) to path through a temporary file in the same folder and os.replace."""
+    folder = os.path.dirname(os.path.abspath(path))
+    os.makedirs(folder, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".tmp-", suffix=os.path.basename(path))
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data if isinstance(data, bytes) else (json.dumps(data, indent=1, allow_nan=False) + "\n").encode())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise

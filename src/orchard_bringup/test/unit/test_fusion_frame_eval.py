@@ -1,0 +1,77 @@
+import numpy as np
+import pytest
+
+from fusion_scene import INTR, TREES, T_map_camera, truth_frame
+from orchard_bringup.fusion.config import FusionConfig
+from orchard_bringup.fusion.frame_eval import (ClusterScore, YoloScore, is_full_tree, roi_filter, score_clusters,
+                                               yolo_truth_boxes)
+from orchard_bringup.fusion.records import TruthBox, TruthFrame
+
+CFG = FusionConfig()
+TRUTH = {t.id: t for t in TREES}
+
+
+def test_full_tree_needs_view_range_and_visibility():
+    assert is_full_tree(TruthBox(0, (0, 0, 1, 1), True, True, 0.9), 0.5)
+    assert not is_full_tree(TruthBox(0, (0, 0, 1, 1), False, True, 0.9), 0.5)
+    assert not is_full_tree(TruthBox(0, (0, 0, 1, 1), True, False, 0.9), 0.5)
+    assert not is_full_tree(TruthBox(0, (0, 0, 1, 1), True, True, 0.2), 0.5)
+
+
+def test_cluster_tp_fp_fn_by_the_paper_rule():
+    tf = truth_frame(1.0, T_map_camera(1.5), TREES)
+    stems = [(0.05, 0.0),       # tree 0, whole: TP
+             (1.5, 0.1),        # tree 1 but only a crown clump (1.0 m of 2.1 m): FP
+             (0.1, 0.05),       # tree 0 again: FP (one TP per tree and frame)
+             (5.0, 0.0)]        # nothing there: FP
+    s = score_clusters(stems, [1.75, 1.0, 1.8, 2.0], tf, TRUTH, CFG)
+    assert (s["tp"], s["fp"], s["fn"]) == (1, 3, 2)            # trees 1 and 2 missed
+    assert s["matched"] == [0, -1, -1, -1]
+
+
+def test_partial_tree_is_neither_tp_nor_fn():
+    tf = truth_frame(1.0, T_map_camera(1.5), TREES, full=False)
+    s = score_clusters([(0.0, 0.0)], [1.8], tf, TRUTH, CFG)
+    assert (s["tp"], s["fp"], s["fn"]) == (0, 1, 0)
+
+
+def test_fn_only_inside_the_pcp_roi_window():
+    tf = TruthFrame(1.0, 640, 480, [TruthBox(0, (10, 100, 60, 400), True, True, 1.0),     # at the image border
+                                    TruthBox(1, (250, 100, 390, 400), True, True, 1.0)])
+    assert [t.tree_id for t in roi_filter(tf.trees, INTR, 25.0, 26.0)] == [1]
+    assert len(roi_filter(tf.trees, None, 25.0, 26.0)) == 2
+    s = score_clusters(np.zeros((0, 2)), [], tf, TRUTH, CFG, INTR)
+    assert s["fn"] == 1
+
+
+def test_yolo_truth_follows_the_labelling_rule():
+    tf = TruthFrame(1.0, 640, 480, [TruthBox(0, (0, 0, 100, 300), False, True, 0.9),
+                                    TruthBox(1, (100, 0, 200, 300), True, True, 0.1),     # hidden
+                                    TruthBox(2, (200, 0, 205, 300), True, True, 0.9)])    # a sliver
+    g = yolo_truth_boxes(tf, CFG, 640, 480)
+    assert g.tolist() == [[0, 0, 100, 300]]
+    assert len(yolo_truth_boxes(tf, CFG)) == 2          # image size unknown: no side check
+
+
+def test_yolo_score_at_the_three_ious():
+    ys = YoloScore()
+    gt = [[100, 100, 200, 400]]
+    ys.add([[100, 100, 200, 400], [400, 100, 500, 400]], [0.9, 0.3], gt)          # one exact, one FP
+    ys.add([[110, 130, 200, 400]], [0.8], gt)                                     # IoU 0.81
+    ys.add([[100, 100, 200, 220]], [0.7], gt)                                     # IoU 0.4
+    s = ys.summary()
+    assert s["frames"] == 3
+    assert (s["iou_0.25"]["tp"], s["iou_0.25"]["fp"], s["iou_0.25"]["fn"]) == (3, 1, 0)
+    assert (s["iou_0.50"]["tp"], s["iou_0.50"]["fn"]) == (2, 1)
+    assert (s["iou_0.75"]["tp"], s["iou_0.75"]["fn"]) == (2, 1)
+    assert s["iou_0.25"]["precision"] == pytest.approx(0.75) and s["iou_0.25"]["recall"] == 1.0
+    assert s["iou_0.25"]["ap"] == pytest.approx(1.0)       # the FP has the lowest score
+    assert s["iou_0.50"]["ap"] == pytest.approx(2 / 3)
+
+
+def test_cluster_score_sums_frames():
+    c = ClusterScore()
+    c.add(dict(tp=2, fp=1, fn=1))
+    c.add(dict(tp=1, fp=0, fn=0))
+    assert c.summary() == dict(frames=2, tp=3, fp=1, fn=1, precision=0.75, recall=0.75)
+    assert ClusterScore().summary()["precision"] is None

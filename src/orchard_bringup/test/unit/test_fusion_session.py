@@ -1,0 +1,134 @@
+"""The whole fusion on a synthetic hover in front of a row: trees, fused detector, evaluation, JSON."""
+import json
+import math
+
+import numpy as np
+import pytest
+
+from fusion_scene import INTR, TREES, T_map_camera, pcp_frame, truth_frame, yolo_frame
+from orchard_bringup.fusion import perception_json
+from orchard_bringup.fusion.config import FusionConfig
+from orchard_bringup.fusion.draw import draw_example, png_bytes
+from orchard_bringup.fusion.records import Detection, TruthTree
+from orchard_bringup.fusion.session import FusionSession
+
+
+def run(session, frames=6, crown_clump=True):
+    fused = []
+    for k in range(frames):
+        stamp = 10.0 + k / 15.0
+        T = T_map_camera(1.5 + 0.05 * k)
+        session.add_truth_frame(truth_frame(stamp, T, TREES))
+        extra = []
+        if crown_clump and k % 3 == 0:    # a clump of tree 1's crown above the stem: a PCP false positive YOLO must reject
+            extra = [Detection("pcp", 1.0, tuple(np.linalg.inv(T)[:3, :3] @ ([1.6, 0.0, 1.2] - T[:3, 3])), 1.3, 0.5,
+                               float("nan"), 2.5, point_count=300)]
+        fused += session.add_pcp(pcp_frame(stamp, T, TREES, dh=0.02 * (k % 2), extra=extra))
+        fused += session.add_yolo(yolo_frame(stamp + 0.001, T, TREES, dh=0.1))
+    return fused
+
+
+def new_session(**kw):
+    s = FusionSession(FusionConfig(**kw), use_gate=False)
+    s.set_color_camera(INTR)
+    s.set_truth(TREES)
+    return s
+
+
+def test_trees_from_detections_with_heights_and_fused_detector():
+    s = new_session()
+    fused = run(s)
+    assert len(fused) == 6
+    assert all(f.gate_mode == "projection" for f in fused)
+    assert all(len(f.detections) == 3 for f in fused)              # the clumps rejected, the 3 trees kept
+    trees = s.trees()
+    assert len(trees) == 3
+    for t in trees:
+        truth = t["truth"]
+        assert truth is not None and math.hypot(t["x"] - truth["x"], t["y"] - truth["y"]) < 0.05
+        assert t["height"]["pcp"]["n"] == 6                       # the clump was cut by the MAD rule
+        assert t["height"]["pcp"]["mean"] == pytest.approx(truth["height"] + 0.01, abs=1e-6)
+        assert t["height"]["yolov3-tiny"]["mean"] == pytest.approx(truth["height"] + 0.1)
+        assert truth["height"] + 0.01 < t["height"]["fused"]["mean"] < truth["height"] + 0.05
+        assert t["height"]["fused"]["n"] == 12
+    # PCP: 3 TP a frame + 2 clumps (FP); fused: the FPs gone
+    assert s.scores["pcp"].summary()["precision"] == pytest.approx(18 / 20.)
+    assert s.scores["fused"].summary()["precision"] == 1.0
+    assert s.scores["fused"].summary()["recall"] == 1.0
+
+
+def test_perception_json_follows_the_contract(tmp_path):
+    s = new_session()
+    fused = run(s)
+    doc = perception_json.build(s, "live", yolo_info={"yolov3-tiny": dict(layers=24, parameters=8669876)},
+                                examples=[dict(file="frames/a.png", stamp=10.0, methods=["pcp"])])
+    for key in ("source", "machine", "methods", "trees", "height", "examples"):
+        assert key in doc
+    m = doc["methods"]
+    assert m["yolov3"] == dict(ran=False, reason="no /yolo/detections frame with method yolov3")
+    assert m["pcp"]["frames"] == 6 and m["pcp"]["detections"] == 20
+    assert m["pcp"]["fps"] == pytest.approx(25.0)
+    assert m["pcp"]["evaluation"]["tp"] == 18 and m["pcp"]["evaluation"]["fp"] == 2
+    assert m["fused"]["fps"] == pytest.approx(1 / 0.06)
+    ev = m["yolov3-tiny"]["evaluation"]
+    assert set(ev) >= {"iou_0.25", "iou_0.50", "iou_0.75"}
+    assert ev["iou_0.50"]["recall"] == 1.0 and m["yolov3-tiny"]["layers"] == 24
+    for meth in ("pcp", "yolov3-tiny", "fused"):
+        h = doc["height"][meth]
+        assert h["trees_detected"] == 3 and h["mean_error_cm"] is not None
+    assert doc["height"]["pcp"]["mean_error_cm"] == pytest.approx(1.0, abs=1e-6)
+    assert doc["height"]["yolov3-tiny"]["mean_error_cm"] == pytest.approx(10.0)
+    path = tmp_path / "out" / "perception.json"
+    perception_json.write_atomic(str(path), doc)
+    assert json.loads(path.read_text())["methods"]["pcp"]["ran"] is True
+    assert [p.name for p in path.parent.iterdir()] == ["perception.json"]    # no temporary left
+    img = draw_example(np.zeros((480, 640, 3), np.uint8), fused[0].drawing)
+    assert img.any() and png_bytes(img)[:4] == b"\x89PNG"
+
+
+def test_map_trees_and_no_yolo():
+    s = new_session()
+    s.set_map([TruthTree(id=10 + t.id, x=t.x + 0.03, y=t.y, row=0) for t in TREES])
+    T = T_map_camera(1.5)
+    assert s.add_pcp(pcp_frame(1.0, T, TREES)) == []               # nothing to pair with
+    trees = s.trees()
+    assert [t["id"] for t in trees] == [10, 11, 12] and all(t["row"] == 0 for t in trees)
+    doc = perception_json.build(s)
+    assert doc["methods"]["fused"]["ran"] is False and doc["methods"]["yolov3-tiny"]["ran"] is False
+    assert doc["methods"]["pcp"]["ran"] is True
+
+
+def test_gate_closed_frames_do_not_count():
+    s = FusionSession(FusionConfig(), use_gate=True)
+    T = T_map_camera(1.5)
+    s.add_pcp(pcp_frame(1.0, T, TREES))          # before any /mission/recording: closed
+    s.set_gate(2.0, True)
+    s.add_pcp(pcp_frame(2.5, T, TREES))
+    s.set_gate(3.0, False)
+    s.add_pcp(pcp_frame(3.5, T, TREES))
+    assert s.stats["pcp"].frames == 1 and s.gated_frames == 2
+
+
+def test_tree_gate_without_camera_info():
+    s = FusionSession(FusionConfig(), use_gate=False)
+    s.set_map(TREES)
+    T = T_map_camera(1.5)
+    s.add_pcp(pcp_frame(1.0, T, TREES))
+    fused = s.add_yolo(yolo_frame(1.0, T, TREES[:2]))
+    assert len(fused) == 1 and fused[0].gate_mode == "tree"
+    assert sorted(d.tree_id for d in fused[0].detections) == [0, 1]
+
+
+def test_pcp_frame_without_pose_is_kept_but_not_placed():
+    s = new_session()
+    f = pcp_frame(1.0, T_map_camera(1.5), TREES)
+    f.T_map_frame = None
+    s.add_pcp(f)
+    assert s.stats["pcp"].frames == 1 and s.trees() == []
+
+
+def test_a_true_tree_links_to_one_estimated_tree_only():
+    s = new_session()
+    s.set_map([TruthTree(id=5, x=0.0, y=0.0), TruthTree(id=6, x=0.3, y=0.0), TruthTree(id=7, x=1.5, y=0.0)])
+    links = [t["truth"]["id"] if t["truth"] else None for t in s.trees()]
+    assert links == [0, None, 1]
