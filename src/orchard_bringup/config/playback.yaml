@@ -1,0 +1,44 @@
+# nodes/playback (private parameters, `rosparam load` by launch/playback.launch; launch args and
+# command-line options override them). Format of each comment: (type, unit, range) meaning.
+# One default per parameter: orchard_bringup.playback.config.PlaybackConfig has the same values
+# (test_playback_config.py keeps them equal).
+layout: auto                 # (str) auto | mission | realsense: auto = mission when /tf reaches map_frame
+camera: camera               # (str) realsense-ros namespace of the colour and depth topics
+topics:                      # bag topic names; "" = the realsense-ros name in `camera` (DESIGN.md).
+  color: ""                  #   (str) colour image (raw; or this name + /compressed)
+  color_info: ""             #   (str) colour camera_info
+  depth: ""                  #   (str) depth image, 16UC1 mm (raw; or + /compressedDepth)
+  depth_info: ""             #   (str) depth camera_info
+  aligned_depth: ""          #   (str) depth aligned to colour (raw; or + /compressedDepth)
+  points: ""                 #   (str) PointCloud2 (realsense-ros pointcloud filter)
+use_tf: auto                 # (str) auto | true | false: auto = use the bag's tf when it links map_frame to
+                             #   camera_frame; otherwise map -> camera_frame is fixed by the two keys below
+camera_pitch: 0.0            # (float, deg, [-90, 90]) fixed camera pitch without tf, + = looking down (the
+                             #   paper held the D435i horizontal between the rows, sec. 5)
+camera_height: 1.2           # (float, m, [0, 100]) fixed camera height above the ground without tf
+pcp_input: auto              # (str) auto | cloud | depth: auto = the point cloud when the bag has one, else the
+                             #   depth image + camera_info (orchard_pcp input:=depth)
+mapping: auto                # (str) auto | true | false: OctoMap + tree localisation (sec. 4.2-4.3) from the
+                             #   bag's clouds; auto = when it has a point cloud and tf
+step: true                   # (bool) true: publish the bag message by message, waiting for each detector's
+                             #   answer (deterministic, as fast as the detectors); false: rosbag play -r rate
+rate: 0.2                    # (float, -, [0.001, 100]) rosbag play rate when step is false (frames are
+                             #   dropped, differently on each run, when the detectors fall behind)
+settle: 0.05                 # (float, s wall, [0, 10]) pause before a frame when its detector was just given
+                             #   other inputs (camera_info, aligned depth), so they arrive before the frame
+reorder_window: 0.5          # (float, s of bag time, [0, 60]) step mode plays messages sorted by header stamp,
+                             #   a frame after its camera_info / aligned depth, within this window (a recorder
+                             #   writes them in arrival order)
+answer_timeout: 60.0         # (float, s wall, [0.1, 3600]) longest wait for a detector's answer to one frame
+max_missed_answers: 3        # (int, -, >= 1) frames in a row without answer before playback stops waiting for
+                             #   that detector (logged as an error; the run is then marked not deterministic)
+startup_timeout: 120.0       # (float, s wall, [1, 3600]) wait for the detectors (and mapper) to subscribe
+save_timeout: 30.0           # (float, s wall, [0.1, 3600]) wait for /tree_fusion/save and localise_trees
+map_frame: map               # (str) fixed frame (REP-105)
+camera_frame: camera_link    # (str) camera body frame of realsense-ros; the fixed pose is map -> this
+mapping_points: /playback/mapping/points   # (str) topic the mapper reads the bag's clouds from (a topic of its
+                             #   own, so that the perception pass does not insert them again)
+verify: true                 # (bool) read every message once before playing: a truncated bag fails up front
+report: true                 # (bool) call orchard_bringup.report.write_report(output) at the end
+yolo_model: ""               # (str) "" = perception.launch's default (yolov3-tiny) | yolov3-tiny | yolov3
+yolo_weights: ""             # (str) "" = orchard_yolo's weights for yolo_model

@@ -1,0 +1,36 @@
+"""The fixed camera pose used when a bag has no tf to the map frame (realsense-ros bags).
+
+map -> camera_link: the camera ``height`` m above the map origin, pitched by ``pitch_deg``
+(REP-103: rotation about camera_link's y axis; + = looking down), no roll, yaw 0. Detections then
+land in a map frame that moves with the camera: heights above the ground are right, tree
+positions are relative to the camera. Optical frames a bag's /tf_static lacks are added with
+realsense-ros' zero-offset optical rotation (z forward, x right, y down).
+"""
+import math
+
+# camera_link (x forward, y left, z up) -> *_optical_frame (z forward, x right, y down), (x, y, z, w).
+OPTICAL_ROTATION = (-0.5, 0.5, -0.5, 0.5)
+
+
+def fixed_camera_transform(pitch_deg, height):
+    """(translation xyz, quaternion xyzw) of camera_link in the map frame."""
+    if not -90.0 <= pitch_deg <= 90.0:
+        raise ValueError("camera_pitch %.1f deg is outside [-90, 90]" % pitch_deg)
+    if not 0.0 <= height <= 100.0:
+        raise ValueError("camera_height %.2f m is outside [0, 100]" % height)
+    half = 0.5 * math.radians(pitch_deg)
+    return (0.0, 0.0, float(height)), (0.0, math.sin(half), 0.0, math.cos(half))
+
+
+def missing_optical_frames(info, camera_frame, frames):
+    """Frames of ``frames`` (image / cloud frame ids) that the bag's tf does not link to camera_frame."""
+    return sorted({f for f in frames if f and f != camera_frame and not info.connected(camera_frame, f)})
+
+
+def fixed_transforms(info, plan_frames, pitch_deg, height, map_frame="map", camera_frame="camera_link"):
+    """[(parent, child, translation, quaternion)] to publish on /tf_static for a bag without tf."""
+    t, q = fixed_camera_transform(pitch_deg, height)
+    out = [(map_frame, camera_frame, t, q)]
+    for f in missing_optical_frames(info, camera_frame, plan_frames):
+        out.append((camera_frame, f, (0.0, 0.0, 0.0), OPTICAL_ROTATION))
+    return out

@@ -1,0 +1,43 @@
+"""The roslaunch command lines that start perception (and the mapper) for a PlaybackPlan.
+
+The bag decides some of perception.launch's arguments (pcp_input cloud or depth, whether the
+mapper runs), so nodes/playback starts these launch files itself, after the inspection: a bag that
+cannot be played starts nothing. Only arguments that a launch file declares are passed (roslaunch
+refuses undeclared ones), so perception.launch can grow (output, source) without a change here.
+"""
+import xml.etree.ElementTree as ET
+
+# octomap_server: publish the map after every cloud, stamped with the cloud, so that stepping can
+# wait for each insertion (orchard_mapping config/octomap_server.yaml, publish_period).
+MAPPING_OVERLAY = "publish_period: 0.0\n"
+
+
+def declared_args(launch_file):
+    """Names of the <arg> elements at the top of a launch file."""
+    try:
+        root = ET.parse(launch_file).getroot()
+    except (OSError, ET.ParseError) as exc:
+        raise ValueError("cannot read launch file %s: %s" % (launch_file, exc))
+    return {a.get("name") for a in root.findall("arg")}
+
+
+def perception_args(plan, cfg, declared, yolo_model="", yolo_weights=""):
+    """[name:=value] for perception.launch; and the wanted args it does not declare."""
+    wanted = dict(camera=cfg.camera.strip("/") or "camera", pcp_input=plan.pcp_input, map_frame=cfg.map_frame,
+                  output=cfg.output, source="bag")
+    if yolo_model:
+        wanted["yolo_model"] = yolo_model
+    if yolo_weights:
+        wanted["yolo_weights"] = yolo_weights
+    if plan.pcp_input == "depth" and plan.pcp_stream.raw_topic != "/%s/depth/image_rect_raw" % wanted["camera"]:
+        wanted["depth"] = plan.pcp_stream.raw_topic
+    args = ["%s:=%s" % (k, v) for k, v in sorted(wanted.items()) if k in declared]
+    return args, sorted(k for k in wanted if k not in declared)
+
+
+def mapping_args(plan, cfg, overlay_file):
+    """(octomap_server.launch args, tree_localisation.launch args) for the mapping pass."""
+    octo = ["cloud_topic:=%s" % cfg.mapping_points]
+    if overlay_file:
+        octo.append("overlay:=%s" % overlay_file)
+    return octo, []
