@@ -322,7 +322,7 @@ double sumSqrt(const float* d, int n) {
 // The `want` smallest of d[0..n) (n >= want) moved to buf[0..want); returns the largest of them.
 // A threshold t is searched first (vectorized counts, starting from `guess`, the previous query's
 // answer) so that only a few values above the want-th remain to be dropped one by one.
-float selectSmallest(const float* d, int n, int want, float& guess, std::vector<float>& buf) {
+float selectSmallestIn(const float* d, int n, int want, float& guess, std::vector<float>& buf) {
   buf.resize(static_cast<std::size_t>(n) + 8);
   float t = guess > 0.0f ? guess : 0.0f;
   int c = t > 0.0f ? countBelow(d, n, t) : 0;
@@ -374,6 +374,52 @@ float selectSmallest(const float* d, int n, int want, float& guess, std::vector<
   return kth;
 }
 
+const bool kHaveAvx512 = __builtin_cpu_supports("avx512f");
+
+// Squared distances from q to n candidates (SoA) that are <= t, packed to out (n + 16 floats);
+// returns how many. AVX-512: one pass, compress-stored 16 at a time.
+__attribute__((target("avx512f"))) int distancesBelowAvx512(const float* xs, const float* ys, const float* zs, int n,
+                                                             float qx, float qy, float qz, float t, float* out) {
+  const __m512 vqx = _mm512_set1_ps(qx), vqy = _mm512_set1_ps(qy), vqz = _mm512_set1_ps(qz), vt = _mm512_set1_ps(t);
+  int c = 0;
+  for (int j = 0; j < n; j += 16) {
+    const __mmask16 live = n - j >= 16 ? static_cast<__mmask16>(0xFFFF) : static_cast<__mmask16>((1u << (n - j)) - 1u);
+    const __m512 dx = _mm512_sub_ps(_mm512_maskz_loadu_ps(live, xs + j), vqx);
+    const __m512 dy = _mm512_sub_ps(_mm512_maskz_loadu_ps(live, ys + j), vqy);
+    const __m512 dz = _mm512_sub_ps(_mm512_maskz_loadu_ps(live, zs + j), vqz);
+    const __m512 d2 = _mm512_fmadd_ps(dz, dz, _mm512_fmadd_ps(dy, dy, _mm512_mul_ps(dx, dx)));
+    const __mmask16 below = _mm512_mask_cmp_ps_mask(live, d2, vt, _CMP_LE_OQ);
+    _mm512_storeu_ps(out + c, _mm512_maskz_compress_ps(below, d2));
+    c += __builtin_popcount(static_cast<unsigned>(below));
+  }
+  return c;
+}
+
+int distancesBelow(const float* xs, const float* ys, const float* zs, int n, float qx, float qy, float qz, float t,
+                   float* out, std::vector<float>& tmp) {
+  if (kHaveAvx512) return distancesBelowAvx512(xs, ys, zs, n, qx, qy, qz, t, out);
+  tmp.resize(static_cast<std::size_t>(n));
+  squaredDistances(xs, ys, zs, n, qx, qy, qz, tmp.data());
+  return compactBelow(tmp.data(), n, t, out);
+}
+
+// selectSmallestIn on a prefilter: the values below a generous threshold (1.6 x the previous
+// query's answer, squared: ~1.26 x in distance) are packed first, so that the threshold search
+// runs on ~1.5 x `want` values instead of all candidates. When at least `want` values pass, the
+// `want` smallest are all among them: the same answer.
+float selectSmallest(const float* d, int n, int want, float& guess, std::vector<float>& buf,
+                     std::vector<float>& pre) {
+  if (guess > 0.0f && n > 3 * want) {
+    float t = guess * 1.6f;
+    pre.resize(static_cast<std::size_t>(n) + 8);
+    for (int tries = 0; tries < 3; ++tries, t *= 2.0f) {
+      const int m = compactBelow(d, n, t, pre.data());
+      if (m >= want) return selectSmallestIn(pre.data(), m, want, guess, buf);
+    }
+  }
+  return selectSmallestIn(d, n, want, guess, buf);
+}
+
 }  // namespace
 
 void meanKnnDistances(const Cloud& in, int k, std::vector<float>& mean_distance, double spacing) {
@@ -381,7 +427,7 @@ void meanKnnDistances(const Cloud& in, int k, std::vector<float>& mean_distance,
   mean_distance.assign(n, 0.0f);
   if (n == 0) return;
   const int want = std::min<int>(k + 1, static_cast<int>(n));  // the query point itself included
-  std::vector<float> d2, buf;
+  std::vector<float> d2, buf, pre;
   float guess = 0.0f;
   // All points of the cloud as candidates of query i (small clouds, and the rare query whose
   // rings of cells grow too far).
@@ -389,7 +435,7 @@ void meanKnnDistances(const Cloud& in, int k, std::vector<float>& mean_distance,
     d2.resize(n);
     const Eigen::Vector3f q = in[i].getVector3fMap();
     for (std::size_t j = 0; j < n; ++j) d2[j] = (in[j].getVector3fMap() - q).squaredNorm();
-    selectSmallest(d2.data(), static_cast<int>(n), want, guess, buf);
+    selectSmallest(d2.data(), static_cast<int>(n), want, guess, buf, pre);
     mean_distance[i] = static_cast<float>(sumSqrt(buf.data(), want) / k);
   };
   if (n <= 1024) {
@@ -457,11 +503,29 @@ void meanKnnDistances(const Cloud& in, int k, std::vector<float>& mean_distance,
       bool exact = true;
       while (true) {
         const int m = static_cast<int>(cx.size());
+        const bool all = m >= static_cast<int>(n);
+        // First the candidates within 1.26 x the previous query's k-th distance (one fused pass):
+        // when `want` of them pass, the `want` nearest are among them.
+        if (guess > 0.0f && m > 3 * want) {
+          pre.resize(static_cast<std::size_t>(m) + 16);
+          const int c = distancesBelow(cx.data(), cy.data(), cz.data(), m, qx, qy, qz, guess * 1.6f, pre.data(), d2);
+          if (c >= want) {
+            kth = selectSmallestIn(pre.data(), c, want, guess, buf);
+            const float bound = face + static_cast<float>(rings) * sz;
+            if (kth <= bound * bound || all) break;
+            if (rings >= kMaxRings) {
+              exact = false;
+              break;
+            }
+            gather(rings + 1, rings + 1);
+            ++rings;
+            continue;
+          }
+        }
         d2.resize(static_cast<std::size_t>(m));
         squaredDistances(cx.data(), cy.data(), cz.data(), m, qx, qy, qz, d2.data());
-        const bool all = m >= static_cast<int>(n);
         if (m >= want) {
-          kth = selectSmallest(d2.data(), m, want, guess, buf);
+          kth = selectSmallest(d2.data(), m, want, guess, buf, pre);
           const float bound = face + static_cast<float>(rings) * sz;
           if (kth <= bound * bound || all) break;
         } else if (all) {
@@ -551,10 +615,34 @@ __attribute__((target("avx2,fma"))) int neighboursWithinAvx2(const float* xs, co
   return k + neighboursWithinScalar(xs + j, ys + j, zs + j, n - j, qx, qy, qz, r2, ox + k, oy + k, oz + k);
 }
 
+// The same, 16 at a time (ox, oy, oz need n + 16 floats).
+__attribute__((target("avx512f"))) int neighboursWithinAvx512(const float* xs, const float* ys, const float* zs, int n,
+                                                               float qx, float qy, float qz, float r2, float* ox,
+                                                               float* oy, float* oz) {
+  const __m512 vqx = _mm512_set1_ps(qx), vqy = _mm512_set1_ps(qy), vqz = _mm512_set1_ps(qz), vr2 = _mm512_set1_ps(r2);
+  int k = 0;
+  for (int j = 0; j < n; j += 16) {
+    const __mmask16 live = n - j >= 16 ? static_cast<__mmask16>(0xFFFF) : static_cast<__mmask16>((1u << (n - j)) - 1u);
+    const __m512 dx = _mm512_sub_ps(_mm512_maskz_loadu_ps(live, xs + j), vqx);
+    const __m512 dy = _mm512_sub_ps(_mm512_maskz_loadu_ps(live, ys + j), vqy);
+    const __m512 dz = _mm512_sub_ps(_mm512_maskz_loadu_ps(live, zs + j), vqz);
+    const __m512 d2 = _mm512_fmadd_ps(dz, dz, _mm512_fmadd_ps(dy, dy, _mm512_mul_ps(dx, dx)));
+    const __mmask16 in = _mm512_mask_cmp_ps_mask(live, d2, vr2, _CMP_LE_OQ);
+    if (!in) continue;
+    _mm512_storeu_ps(ox + k, _mm512_maskz_compress_ps(in, dx));
+    _mm512_storeu_ps(oy + k, _mm512_maskz_compress_ps(in, dy));
+    _mm512_storeu_ps(oz + k, _mm512_maskz_compress_ps(in, dz));
+    k += __builtin_popcount(static_cast<unsigned>(in));
+  }
+  return k;
+}
+
 const bool kHaveAvx2Fma = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+const bool kHaveAvx512F = __builtin_cpu_supports("avx512f");
 
 int neighboursWithin(const float* xs, const float* ys, const float* zs, int n, float qx, float qy, float qz, float r2,
                      float* ox, float* oy, float* oz) {
+  if (kHaveAvx512F) return neighboursWithinAvx512(xs, ys, zs, n, qx, qy, qz, r2, ox, oy, oz);
   return kHaveAvx2Fma ? neighboursWithinAvx2(xs, ys, zs, n, qx, qy, qz, r2, ox, oy, oz)
                       : neighboursWithinScalar(xs, ys, zs, n, qx, qy, qz, r2, ox, oy, oz);
 }
@@ -563,6 +651,25 @@ __attribute__((target("avx2"))) inline float hsum(__m256 v) {
   const __m128 s4 = _mm_add_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps(v, 1));
   const __m128 s2 = _mm_add_ps(s4, _mm_movehl_ps(s4, s4));
   return _mm_cvtss_f32(_mm_add_ss(s2, _mm_shuffle_ps(s2, s2, 1)));
+}
+
+// The lane sums of 8 vectors at once (an add tree over the transposed block): out[i] = sum of v[i].
+__attribute__((target("avx2"))) inline __m256 hsum8(const __m256* v) {
+  const __m256 t0 = _mm256_hadd_ps(v[0], v[1]), t1 = _mm256_hadd_ps(v[2], v[3]);
+  const __m256 t2 = _mm256_hadd_ps(v[4], v[5]), t3 = _mm256_hadd_ps(v[6], v[7]);
+  const __m256 u0 = _mm256_hadd_ps(t0, t1), u1 = _mm256_hadd_ps(t2, t3);
+  return _mm256_add_ps(_mm256_permute2f128_ps(u0, u1, 0x20), _mm256_permute2f128_ps(u0, u1, 0x31));
+}
+
+// Lane sums of n vectors added to out[0..n) (double).
+__attribute__((target("avx2"))) inline void addLaneSums(const __m256* v, int n, double* out) {
+  for (int g = 0; g < n; g += 8) {
+    __m256 block[8];
+    for (int i = 0; i < 8; ++i) block[i] = g + i < n ? v[g + i] : _mm256_setzero_ps();
+    alignas(32) float sums[8];
+    _mm256_store_ps(sums, hsum8(block));
+    for (int i = 0; i < 8 && g + i < n; ++i) out[g + i] += sums[i];
+  }
 }
 
 // exp(x) for x <= 0 (8 lanes): 2^n * p(r), x = n ln2 + r, |r| <= ln2 / 2; relative error < 2e-7.
@@ -633,13 +740,88 @@ __attribute__((target("avx2,fma"))) void quadSumsAvx2(const float* dx, const flo
       for (int q = r; q < 6; ++q, ++t) acc[t] = _mm256_fmadd_ps(wr, phi[q], acc[t]);
     }
   }
-  for (int t = 0; t < 27; ++t) {
-    const double sum = hsum(acc[t]);
-    if (t < 21)
-      s.a[t] += sum;
-    else
-      s.b[t - 21] += sum;
+  double sums[27] = {0};
+  addLaneSums(acc, 27, sums);
+  for (int t = 0; t < 21; ++t) s.a[t] += sums[t];
+  for (int t = 0; t < 6; ++t) s.b[t] += sums[21 + t];
+}
+
+// exp(x) for x <= 0, 16 lanes: the polynomial of exp256, 2^n applied by scalef.
+__attribute__((target("avx512f"))) inline __m512 exp512(__m512 x) {
+  x = _mm512_max_ps(x, _mm512_set1_ps(-87.0f));
+  const __m512 n = _mm512_roundscale_ps(_mm512_mul_ps(x, _mm512_set1_ps(1.44269504f)),
+                                        _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+  const __m512 r = _mm512_fnmadd_ps(n, _mm512_set1_ps(0.693147181f), x);
+  __m512 p = _mm512_set1_ps(1.0f / 720.0f);
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(1.0f / 120.0f));
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(1.0f / 24.0f));
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(1.0f / 6.0f));
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(0.5f));
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(1.0f));
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(1.0f));
+  return _mm512_scalef_ps(p, n);
+}
+
+// Lane sums of n 16-lane vectors added to out[0..n): halves folded, then the 8-lane tree.
+__attribute__((target("avx512f,avx2"))) inline void addLaneSums512(const __m512* v, int n, double* out) {
+  __m256 half[27];
+  for (int i = 0; i < n; ++i)
+    half[i] = _mm256_add_ps(_mm512_castps512_ps256(v[i]), _mm512_castps512_ps256(_mm512_shuffle_f32x4(v[i], v[i], 0xEE)));
+  addLaneSums(half, n, out);
+}
+
+// quadSumsAvx2 16 points at a time (the masked last block: weight 0 past k).
+__attribute__((target("avx512f,avx2,fma"))) void quadSumsAvx512(const float* dx, const float* dy, const float* dz,
+                                                                 int k, const float* frame, float r2, QuadSums& s) {
+  __m512 fr[12];
+  for (int i = 0; i < 12; ++i) fr[i] = _mm512_set1_ps(frame[i]);
+  const __m512 minv = _mm512_set1_ps(-1.0f / r2);
+  __m512 acc[27];
+  for (auto& a : acc) a = _mm512_setzero_ps();
+  for (int i = 0; i < k; i += 16) {
+    const __mmask16 live = k - i >= 16 ? static_cast<__mmask16>(0xFFFF) : static_cast<__mmask16>((1u << (k - i)) - 1u);
+    const __m512 x = _mm512_sub_ps(_mm512_maskz_loadu_ps(live, dx + i), fr[9]);
+    const __m512 y = _mm512_sub_ps(_mm512_maskz_loadu_ps(live, dy + i), fr[10]);
+    const __m512 z = _mm512_sub_ps(_mm512_maskz_loadu_ps(live, dz + i), fr[11]);
+    const __m512 d2 = _mm512_fmadd_ps(z, z, _mm512_fmadd_ps(y, y, _mm512_mul_ps(x, x)));
+    const __m512 w = _mm512_maskz_mov_ps(live, exp512(_mm512_mul_ps(d2, minv)));
+    const __m512 u = _mm512_fmadd_ps(z, fr[2], _mm512_fmadd_ps(y, fr[1], _mm512_mul_ps(x, fr[0])));
+    const __m512 v = _mm512_fmadd_ps(z, fr[5], _mm512_fmadd_ps(y, fr[4], _mm512_mul_ps(x, fr[3])));
+    const __m512 f = _mm512_fmadd_ps(z, fr[8], _mm512_fmadd_ps(y, fr[7], _mm512_mul_ps(x, fr[6])));
+    const __m512 phi[6] = {_mm512_set1_ps(1.0f), v, _mm512_mul_ps(v, v), u, _mm512_mul_ps(u, v), _mm512_mul_ps(u, u)};
+    int t = 0;
+    for (int r = 0; r < 6; ++r) {
+      const __m512 wr = _mm512_mul_ps(w, phi[r]);
+      acc[21 + r] = _mm512_fmadd_ps(wr, f, acc[21 + r]);
+      for (int q = r; q < 6; ++q, ++t) acc[t] = _mm512_fmadd_ps(wr, phi[q], acc[t]);
+    }
   }
+  double sums[27] = {0};
+  addLaneSums512(acc, 27, sums);
+  for (int t = 0; t < 21; ++t) s.a[t] += sums[t];
+  for (int t = 0; t < 6; ++t) s.b[t] += sums[21 + t];
+}
+
+// rawMomentsAvx2, 16 points at a time.
+__attribute__((target("avx512f,avx2,fma"))) void rawMomentsAvx512(const float* dx, const float* dy, const float* dz,
+                                                                   int k, double* m) {
+  __m512 a[9];
+  for (auto& v : a) v = _mm512_setzero_ps();
+  for (int i = 0; i < k; i += 16) {
+    const __mmask16 live = k - i >= 16 ? static_cast<__mmask16>(0xFFFF) : static_cast<__mmask16>((1u << (k - i)) - 1u);
+    const __m512 x = _mm512_maskz_loadu_ps(live, dx + i), y = _mm512_maskz_loadu_ps(live, dy + i),
+                 z = _mm512_maskz_loadu_ps(live, dz + i);
+    a[0] = _mm512_add_ps(a[0], x);
+    a[1] = _mm512_add_ps(a[1], y);
+    a[2] = _mm512_add_ps(a[2], z);
+    a[3] = _mm512_fmadd_ps(x, x, a[3]);
+    a[4] = _mm512_fmadd_ps(x, y, a[4]);
+    a[5] = _mm512_fmadd_ps(x, z, a[5]);
+    a[6] = _mm512_fmadd_ps(y, y, a[6]);
+    a[7] = _mm512_fmadd_ps(y, z, a[7]);
+    a[8] = _mm512_fmadd_ps(z, z, a[8]);
+  }
+  addLaneSums512(a, 9, m);
 }
 
 // Raw moments of k points (relative coordinates): sums of x, y, z, xx, xy, xz, yy, yz, zz.
@@ -677,40 +859,41 @@ __attribute__((target("avx2,fma"))) void rawMomentsAvx2(const float* dx, const f
     a[7] = _mm256_fmadd_ps(y, z, a[7]);
     a[8] = _mm256_fmadd_ps(z, z, a[8]);
   }
-  for (int t = 0; t < 9; ++t) m[t] += hsum(a[t]);
+  addLaneSums(a, 9, m);
 }
 
 // c0 of A c = b (A symmetric positive definite 6x6, upper triangle in `a`, PCL's order) by an
-// unrolled Cholesky; NaN when A is not positive definite.
+// unrolled Cholesky of A with the constant term moved last: with A = L L^T, L y = b and
+// L^T c = y, the last unknown is y_5 / L_55, so no back substitution is needed. NaN when A is
+// not positive definite.
 double solveC0(const double* a, const double* b) {
-  double L[6][6] = {{0}};
-  int t = 0;
+  static constexpr int kOld[6] = {1, 2, 3, 4, 5, 0};  // new index -> PCL's basis index
   double A[6][6];
-  for (int r = 0; r < 6; ++r)
-    for (int q = r; q < 6; ++q, ++t) A[r][q] = A[q][r] = a[t];
+  {
+    double full[6][6];
+    int t = 0;
+    for (int r = 0; r < 6; ++r)
+      for (int q = r; q < 6; ++q, ++t) full[r][q] = full[q][r] = a[t];
+    for (int r = 0; r < 6; ++r)
+      for (int q = 0; q < 6; ++q) A[r][q] = full[kOld[r]][kOld[q]];
+  }
+  double L[6][6] = {{0}}, inv_diag[6], y[6];
   for (int j = 0; j < 6; ++j) {
     double d = A[j][j];
     for (int k2 = 0; k2 < j; ++k2) d -= L[j][k2] * L[j][k2];
     if (!(d > 0.0)) return std::numeric_limits<double>::quiet_NaN();
-    L[j][j] = std::sqrt(d);
+    const double ljj = std::sqrt(d);
+    inv_diag[j] = 1.0 / ljj;
     for (int i = j + 1; i < 6; ++i) {
       double v = A[i][j];
       for (int k2 = 0; k2 < j; ++k2) v -= L[i][k2] * L[j][k2];
-      L[i][j] = v / L[j][j];
+      L[i][j] = v * inv_diag[j];
     }
+    double v = b[kOld[j]];
+    for (int k2 = 0; k2 < j; ++k2) v -= L[j][k2] * y[k2];
+    y[j] = v * inv_diag[j];
   }
-  double y[6], x[6];
-  for (int i = 0; i < 6; ++i) {
-    double v = b[i];
-    for (int k2 = 0; k2 < i; ++k2) v -= L[i][k2] * y[k2];
-    y[i] = v / L[i][i];
-  }
-  for (int i = 5; i >= 0; --i) {
-    double v = y[i];
-    for (int k2 = i + 1; k2 < 6; ++k2) v -= L[k2][i] * x[k2];
-    x[i] = v / L[i][i];
-  }
-  return x[0];
+  return y[5] * inv_diag[5];
 }
 
 // pcl::MovingLeastSquares' projection of one point (MLSResult::computeMLSSurface +
@@ -720,7 +903,9 @@ double solveC0(const double* a, const double* b) {
 // heights over that plane. Returns the projected point relative to the query.
 Eigen::Vector3d mlsProject(const float* dx, const float* dy, const float* dz, int k, int order, double r2) {
   double m[9] = {0};
-  if (kHaveAvx2Fma)
+  if (kHaveAvx512F && kHaveAvx2Fma)
+    rawMomentsAvx512(dx, dy, dz, k, m);
+  else if (kHaveAvx2Fma)
     rawMomentsAvx2(dx, dy, dz, k, m);
   else
     rawMomentsScalar(dx, dy, dz, k, m);
@@ -745,7 +930,9 @@ Eigen::Vector3d mlsProject(const float* dx, const float* dy, const float* dz, in
                            static_cast<float>(n.x()),      static_cast<float>(n.y()),      static_cast<float>(n.z()),
                            static_cast<float>(mean.x()),   static_cast<float>(mean.y()),   static_cast<float>(mean.z())};
   QuadSums qs;
-  if (kHaveAvx2Fma)
+  if (kHaveAvx512F && kHaveAvx2Fma)
+    quadSumsAvx512(dx, dy, dz, k, frame, static_cast<float>(r2), qs);
+  else if (kHaveAvx2Fma)
     quadSumsAvx2(dx, dy, dz, k, frame, static_cast<float>(r2), qs);
   else
     quadSumsScalar(dx, dy, dz, k, frame, static_cast<float>(r2), qs);
@@ -792,9 +979,9 @@ void mlsGrid(const Cloud& in, double radius, int order, Cloud& out) {
         cz.insert(cz.end(), zs.begin() + grid.begin(c), zs.begin() + grid.end(c));
       }
     const int m = static_cast<int>(cx.size());
-    nx.resize(m + 8);
-    ny.resize(m + 8);
-    nz.resize(m + 8);
+    nx.resize(m + 16);
+    ny.resize(m + 16);
+    nz.resize(m + 16);
     for (int slot = grid.begin(static_cast<int>(ci)); slot < grid.end(static_cast<int>(ci)); ++slot) {
       const float qx = xs[slot], qy = ys[slot], qz = zs[slot];
       const int k = neighboursWithin(cx.data(), cy.data(), cz.data(), m, qx, qy, qz, r2, nx.data(), ny.data(), nz.data());

@@ -20,7 +20,9 @@ Layout of ``out_dir`` (PyTorch-YOLOv3 / Darknet / Ultralytics read it as is)::
     images/{train,valid,test}/NAME.jpg    416x416 (or .png)
     labels/{train,valid,test}/NAME.txt    "0 cx cy w h" per labelled tree, normalised; empty = negative
     truth/{train,valid,test}/NAME.json    per-image ground truth (see sample_truth)
-    rgbd/{train,valid,test}/NAME_*        optional RGB-D frames (rgbd = png | pcd)
+    rgbd/{train,valid,test}/NAME_*        optional RGB-D frames (rgbd = png | pcd), each with
+                                          NAME_depth_owner.npz: (H, W) int16 ``owner`` of every
+                                          depth pixel (tree id >= 0, world.OWNER_*, -100 sky)
     worlds/{train,test}_seed_N.json       truth of every world used (truth_io format)
     train.txt valid.txt test.txt          absolute image paths, one a line
     classes.names  orchard.data  data.yaml
@@ -410,6 +412,7 @@ class Sample:
     depth: np.ndarray = None          # (Hd, Wd) float32 noisy depth (m, 0 invalid), when RGB-D
     cloud: np.ndarray = None          # (Hd, Wd, 3) float32 depth-optical points, NaN invalid
     cloud_rgb: np.ndarray = None      # (Hd, Wd, 3) uint8
+    depth_owner: np.ndarray = None    # (Hd, Wd) int32 View.owner of the depth frame (what each pixel sees)
 
 
 def render_sample(cfg, spec, want_rgbd=None):
@@ -489,14 +492,37 @@ def _add_rgbd(cfg, ctx, cam, base, Tc, color_view, rng, sample):
     cloud = depth_to_cloud(depth, di)
     boxes = tree_boxes(ctx.world, ctx.mesh, Td, di, dview, cam.depth_max, ctx.index)
     fractions = tree_image_fractions(ctx.index, Td, di)
-    sample.depth, sample.cloud = depth, cloud
+    in_range = depth_in_range_fractions(dview, cam.depth_max)
+    sample.depth, sample.cloud, sample.depth_owner = depth, cloud, dview.owner
     sample.cloud_rgb = colorize_cloud(cloud, invert(Tc) @ Td, color_view.intr, color_view.rgb)
     sample.truth["intrinsics"]["depth"] = _intr_dict(di)
     sample.truth["camera"]["T_map_depth_optical"] = Td.tolist()
     sample.truth["camera"]["T_color_depth"] = (invert(Tc) @ Td).tolist()
     sample.truth["depth_range"] = [cam.depth_min, cam.depth_max]
     sample.truth["depth_trees"] = [
-        _box_record(b, ctx.world.tree(b.tree_id), fractions.get(b.tree_id, 0.0), None, None, di) for b in boxes]
+        dict(_box_record(b, ctx.world.tree(b.tree_id), fractions.get(b.tree_id, 0.0), None, None, di),
+             in_range_fraction=in_range.get(b.tree_id, 0.0)) for b in boxes]
+
+
+def depth_in_range_fractions(view, depth_max):
+    """{tree id: share of the tree's depth pixels whose true depth is within depth_max} (a tree
+    partly beyond the D435i's range is not whole in the cloud, however whole in the image)."""
+    own = view.owner.ravel()
+    trees = own >= 0
+    if not trees.any():
+        return {}
+    ids = own[trees]
+    total = np.bincount(ids)
+    near = np.bincount(ids, weights=(view.z.ravel()[trees] <= depth_max).astype(np.float64), minlength=len(total))
+    return {int(i): float(near[i] / total[i]) for i in np.flatnonzero(total)}
+
+
+def owner_npz_bytes(owner):
+    """Compressed .npz (key ``owner``, int16) of a per-pixel owner image."""
+    import io
+    buf = io.BytesIO()
+    np.savez_compressed(buf, owner=np.asarray(owner).astype(np.int16))
+    return buf.getvalue()
 
 
 def _intr_dict(intr):
@@ -580,7 +606,7 @@ def sample_paths(out_dir, cfg, spec):
                 truth=os.path.join(out_dir, "truth", s, n + ".json"),
                 color=rgbd + "_color.png", depth=rgbd + "_depth.png",
                 color_info=rgbd + "_color_camera_info.yaml", depth_info=rgbd + "_depth_camera_info.yaml",
-                cloud=rgbd + ".pcd")
+                cloud=rgbd + ".pcd", depth_owner=rgbd + "_depth_owner.npz")
 
 
 def write_sample(out_dir, cfg, sample):
@@ -607,6 +633,9 @@ def write_sample(out_dir, cfg, sample):
             atomic_write(paths["cloud"], pcd_bytes(sample.cloud, sample.cloud_rgb))
             atomic_write(paths["depth_info"], camera_info_yaml(di, DEPTH_FRAME))
             truth["files"].update(cloud=rel(paths["cloud"]), depth_camera_info=rel(paths["depth_info"]))
+        if sample.depth_owner is not None:
+            atomic_write(paths["depth_owner"], owner_npz_bytes(sample.depth_owner))
+            truth["files"]["depth_owner"] = rel(paths["depth_owner"])
     atomic_write(paths["image"], _encode(cfg.image_format, small, params))
     atomic_write(paths["label"], label_text(sample.labels))
     atomic_write(paths["truth"], json.dumps(truth, indent=1) + "\n")
