@@ -157,8 +157,8 @@ def main():
                         help="parallel build jobs for the gtests (default: cores)")
     parser.add_argument("--python", default=None,
                         help="interpreter for pytest (default: the one running this script)")
-    parser.add_argument("--rostest-timeout", type=float, default=900.0,
-                        help="seconds before one rostest file is killed and failed (default 900)")
+    parser.add_argument("--rostest-timeout", type=float, default=1800.0,
+                        help="seconds before one rostest file is killed and failed (default 1800: the full mission on a loaded machine)")
     args = parser.parse_args()
     if args.python is None:
         venv = os.path.join(ROOT, ".venv", "bin", "python")

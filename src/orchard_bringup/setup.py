@@ -1,4 +1,4 @@
-from setuptools import setup
+from setuptools import find_packages, setup
 from catkin_pkg.python_setup import generate_distutils_setup
 
-setup(**generate_distutils_setup(packages=["orchard_bringup"], package_dir={"": "src"}))
+setup(**generate_distutils_setup(packages=find_packages("src"), package_dir={"": "src"}))

@@ -1,0 +1,105 @@
+<launch>
+  <!-- The whole OrchardScout mission in the simulator, headless (issue 4): take off, scout and map
+       (paper sec. 4.1-4.2), localise trees and rows with the lane pass (sec. 4.3), plan and fly the
+       data-collection waypoints between the rows (sec. 4.4), record RGB-D at each (sec. 5), return,
+       land; then OUTPUT/mission.bag, map.bt, trees.csv, localisation.json, mission.json,
+       mission_top_view.png and the report. -->
+  <!-- World args: the same on every launch file that starts the simulator (DESIGN.md). -->
+  <arg name="rows" default="3"/>
+  <arg name="trees_per_row" default="5"/>
+  <arg name="row_spacing" default="4.0" doc="m"/>
+  <arg name="tree_spacing" default="1.5" doc="m"/>
+  <arg name="row_angle" default="0.0" doc="deg between the rows and the map x axis"/>
+  <arg name="missing" default="0" doc="trees removed at random"/>
+  <arg name="height_min" default="1.5" doc="m"/>
+  <arg name="height_max" default="3.0" doc="m (h_tree_max of eq. 1)"/>
+  <arg name="seed" default="0"/>
+  <arg name="season" default="leafy" doc="leafy | leafless"/>
+  <arg name="day" default="0" doc="lighting"/>
+  <arg name="output" default="$(env HOME)/.ros/orchard_mission" doc="folder for bag, map, mission.json, report"/>
+  <!-- Simulator and camera: 848x480 depth keeps the D435i's 87 deg FoV (640x480 is a 71 deg crop,
+       and eq. 1 would need 187 scouting waypoints instead of 104); colour 640x480 (the simulator's
+       other D435i mode besides 1280x720; YOLO resizes to 416x416 anyway); 3 Hz keeps the default
+       mission short on a 2-core machine. -->
+  <arg name="real_time_factor" default="0" doc="sim s per wall s; 0 = as fast as rendering allows"/>
+  <arg name="depth_width" default="848"/>
+  <arg name="depth_height" default="480"/>
+  <arg name="color_width" default="640"/>
+  <arg name="color_height" default="480"/>
+  <arg name="fps" default="3" doc="Hz, both streams (sim time)"/>
+  <arg name="camera_config" default="$(find orchard_sim)/config/camera.yaml" doc="the simulated D435i's YAML"/>
+  <!-- Mapping, planning, perception, mission. -->
+  <arg name="resolution" default="0.05" doc="m, voxel size of the map"/>
+  <arg name="fov_horizontal" default="0" doc="deg, FoV_h of eq. 1; 0 = from /camera/depth/camera_info"/>
+  <arg name="margin" default="0.0" doc="m, border flown around the field"/>
+  <arg name="lane_pass" default="true" doc="fly the lanes after scouting to map the trunks (sec. 4.3)"/>
+  <arg name="perception" default="true" doc="run launch/perception.launch (PCL pipeline, YOLO, fusion) on the camera"/>
+  <arg name="record_time" default="2.0" doc="s of sim time recorded at each data-collection waypoint (sec. 5)"/>
+  <arg name="inject_plan_failure" default="[]" doc="fault test: tour indices whose plan attempts are made to fail"/>
+  <arg name="inject_plan_failure_attempts" default="-1" doc="how many first attempts fail there; -1 = all"/>
+  <arg name="planner_overlay" default="" doc="optional YAML over orchard_planner's config/planner.yaml"/>
+  <arg name="mission_overlay" default="" doc="optional YAML over config/mission.yaml"/>
+  <arg name="required" default="true" doc="end the launch when the mission ends"/>
+  <arg name="rviz" default="false" doc="open rviz with config/mission.rviz (needs a display and rviz)"/>
+
+  <include file="$(find orchard_sim)/launch/sim.launch">
+    <arg name="rows" value="$(arg rows)"/>
+    <arg name="trees_per_row" value="$(arg trees_per_row)"/>
+    <arg name="row_spacing" value="$(arg row_spacing)"/>
+    <arg name="tree_spacing" value="$(arg tree_spacing)"/>
+    <arg name="row_angle" value="$(arg row_angle)"/>
+    <arg name="missing" value="$(arg missing)"/>
+    <arg name="height_min" value="$(arg height_min)"/>
+    <arg name="height_max" value="$(arg height_max)"/>
+    <arg name="seed" value="$(arg seed)"/>
+    <arg name="season" value="$(arg season)"/>
+    <arg name="day" value="$(arg day)"/>
+    <arg name="output" value="$(arg output)"/>
+    <arg name="real_time_factor" value="$(arg real_time_factor)"/>
+    <arg name="camera_enabled" value="true"/>
+    <arg name="depth_width" value="$(arg depth_width)"/>
+    <arg name="depth_height" value="$(arg depth_height)"/>
+    <arg name="color_width" value="$(arg color_width)"/>
+    <arg name="color_height" value="$(arg color_height)"/>
+    <arg name="fps" value="$(arg fps)"/>
+    <arg name="camera_config" value="$(arg camera_config)"/>
+  </include>
+
+  <include file="$(find orchard_mapping)/launch/octomap_server.launch">
+    <arg name="resolution" value="$(arg resolution)"/>
+  </include>
+  <include file="$(find orchard_mapping)/launch/tree_localisation.launch">
+    <arg name="resolution" value="$(arg resolution)"/>
+  </include>
+  <!-- The field (M x N) is the planted rectangle with half a spacing of border (as in
+       orchard_mapping's scout_and_map.launch): its corner and orientation follow from the world args. -->
+  <include file="$(find orchard_mapping)/launch/scouting.launch">
+    <arg name="field_origin_x" value="$(eval -0.5 * float(tree_spacing) * cos(radians(float(row_angle))) + 0.5 * float(row_spacing) * sin(radians(float(row_angle))))"/>
+    <arg name="field_origin_y" value="$(eval -0.5 * float(tree_spacing) * sin(radians(float(row_angle))) - 0.5 * float(row_spacing) * cos(radians(float(row_angle))))"/>
+    <arg name="field_yaw" value="$(arg row_angle)"/>
+  </include>
+  <include file="$(find orchard_planner)/launch/planner.launch">
+    <arg name="overlay" value="$(arg planner_overlay)"/>
+  </include>
+  <include file="$(find orchard_bringup)/launch/perception.launch" if="$(arg perception)">
+    <arg name="output" value="$(arg output)"/>
+    <arg name="source" value="live"/>
+  </include>
+
+  <node pkg="orchard_bringup" type="mission" name="mission" output="screen" required="$(arg required)">
+    <rosparam command="load" file="$(find orchard_bringup)/config/mission.yaml"/>
+    <rosparam command="load" file="$(arg mission_overlay)" if="$(eval mission_overlay != '')"/>
+    <rosparam command="load" file="$(find orchard_mapping)/config/scouting.yaml" ns="scouting"/>
+    <param name="scouting/fov_horizontal" value="$(arg fov_horizontal)"/>
+    <param name="scouting/margin" value="$(arg margin)"/>
+    <param name="field_length" value="$(eval int(trees_per_row) * float(tree_spacing))"/>
+    <param name="field_width" value="$(eval int(rows) * float(row_spacing))"/>
+    <param name="tallest_tree" value="$(arg height_max)"/>
+    <param name="lane_pass" value="$(arg lane_pass)"/>
+    <param name="collection/record_time" value="$(arg record_time)"/>
+    <rosparam param="collection/inject_plan_failure" subst_value="true">$(arg inject_plan_failure)</rosparam>
+    <param name="collection/inject_plan_failure_attempts" value="$(arg inject_plan_failure_attempts)"/>
+    <param name="output" value="$(arg output)"/>
+  </node>
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find orchard_bringup)/config/mission.rviz"/>
+</launch>

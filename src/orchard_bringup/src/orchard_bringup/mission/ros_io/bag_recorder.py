@@ -1,0 +1,94 @@
+"""Records the RGB-D topics of the data-collection hovers into a rosbag (ROS-side).
+
+Messages arrive as rospy.AnyMsg (no deserialisation; create the node's typed subscribers first) and are written raw only while recording is
+on; latched topics (/tf_static, ground truth, /trees/map) are kept and written when the first
+hover starts and again when they change. The bag is written as NAME.active and renamed to NAME
+by close(), which a shutdown hook calls too: a Ctrl-C leaves a closed, readable bag.
+"""
+import os
+import threading
+
+import rosbag
+import rospy
+
+DEFAULT_TOPICS = ["/camera/color/image_raw", "/camera/color/camera_info", "/camera/depth/image_rect_raw",
+                  "/camera/depth/camera_info", "/camera/aligned_depth_to_color/image_raw",
+                  "/camera/depth/color/points", "/tf", "/tf_static", "/odom", "/sim/ground_truth/frame",
+                  "/sim/ground_truth/trees", "/trees/map"]
+LATCHED = {"/tf_static", "/sim/ground_truth/trees", "/trees/map"}
+
+
+class BagRecorder:
+    def __init__(self, path, topics=None):
+        self.path = path
+        self.active_path = path + ".active"
+        # Re-entrant: subscribing to a latched topic the node already receives calls the callback
+        # at once, in the subscribing thread.
+        self.lock = threading.RLock()
+        self.bag = None
+        self.recording = False
+        self.counts = {}
+        self.latched = {}
+        self.closed = False
+        self.topics = list(topics or DEFAULT_TOPICS)
+        self.subs = []
+
+    def start(self):
+        """Subscribes (once). Call it after the node's typed waits on these topics (camera_info at
+        scouting): rospy gives every later subscriber of a topic in the node the first one's class."""
+        with self.lock:
+            if not self.subs and not self.closed:
+                self.subs = [rospy.Subscriber(t, rospy.AnyMsg, self._cb, callback_args=t, queue_size=20)
+                             for t in self.topics]
+
+    def _write(self, topic, msg):
+        # rospy shares one subscription per topic and node: where the node subscribed to a topic
+        # with its type first (/odom, ground truth), the messages come deserialised.
+        try:
+            if isinstance(msg, rospy.AnyMsg):
+                header = getattr(msg, "_connection_header", None) or {}
+                kind, md5 = header.get("type"), header.get("md5sum")
+                if not kind or not md5:
+                    return
+                self.bag.write(topic, (kind, msg._buff, md5, None), rospy.Time.now(), raw=True)
+            else:
+                self.bag.write(topic, msg, rospy.Time.now())
+            self.counts[topic] = self.counts.get(topic, 0) + 1
+        except Exception as exc:  # one bad message must not stop the recording
+            rospy.logwarn_throttle(5.0, "[mission] bag: %s not written: %s" % (topic, exc))
+
+    def _cb(self, msg, topic):
+        with self.lock:
+            if topic in LATCHED:
+                self.latched[topic] = msg
+                if self.bag is not None:
+                    self._write(topic, msg)
+            elif self.recording and self.bag is not None:
+                self._write(topic, msg)
+
+    def set_recording(self, on):
+        self.start()
+        with self.lock:
+            if self.closed:
+                return
+            if on and self.bag is None:
+                os.makedirs(os.path.dirname(os.path.abspath(self.path)), exist_ok=True)
+                self.bag = rosbag.Bag(self.active_path, "w")
+                for topic, msg in self.latched.items():
+                    self._write(topic, msg)
+            self.recording = bool(on)
+
+    def close(self):
+        """Closes the bag and renames it; returns the path or None when nothing was recorded."""
+        with self.lock:
+            self.recording = False
+            if self.closed:
+                return self.path if os.path.exists(self.path) else None
+            self.closed = True
+            for s in self.subs:
+                s.unregister()
+            if self.bag is None:
+                return None
+            self.bag.close()
+            os.replace(self.active_path, self.path)
+            return self.path

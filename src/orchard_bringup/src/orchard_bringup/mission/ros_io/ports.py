@@ -1,0 +1,202 @@
+"""The executive's ports on ROS (see mission/executive.py for the interface): flight through
+orchard_mapping.mission_flight (one implementation with scout_and_map), /plan_path, the camera,
+/mission/recording and /mission/waypoint, the bag recorder, the map and fusion services."""
+import importlib
+import math
+import os
+import time
+
+import rospy
+from geometry_msgs.msg import PoseStamped
+from orchard_msgs.msg import TreeArray
+from orchard_msgs.srv import PlanPath, PlanPathRequest
+from sensor_msgs.msg import PointCloud2
+from std_msgs.msg import Bool, Int32
+from std_srvs.srv import SetBool, Trigger
+
+from orchard_mapping import evaluation
+from orchard_mapping import mission_flight as mf
+
+from ..executive import ScoutResult
+from ..geometry import Pose, TreeEstimate
+from ..planning import PlanReply
+
+NAME = "[mission]"
+WORLD_KEYS = ("rows", "trees_per_row", "row_spacing", "tree_spacing", "row_angle", "missing", "height_min",
+              "height_max", "seed", "season", "day")
+
+
+def pose_of(p):
+    return Pose(p.position.x, p.position.y, p.position.z, mf.yaw_of(p.orientation))
+
+
+def stamped(pose, frame="map"):
+    m = PoseStamped()
+    m.header.frame_id = frame
+    m.header.stamp = rospy.Time.now()
+    m.pose.position.x, m.pose.position.y, m.pose.position.z = pose.x, pose.y, pose.z
+    m.pose.orientation.z = math.sin(0.5 * pose.yaw)
+    m.pose.orientation.w = math.cos(0.5 * pose.yaw)
+    return m
+
+
+class RosPorts:
+    def __init__(self, params, output, recorder, flight=None):
+        self.p = params
+        self.output = output
+        self.recorder = recorder
+        self.flight = flight or mf.Flight(tolerance=float(params.get("tolerance", 0.1)),
+                                          goal_timeout=float(params.get("goal_timeout", 120.0)), name=NAME)
+        self.truth_latest = mf.Latest("/sim/ground_truth/trees", TreeArray)
+        self.centers = mf.Latest("/octomap_point_cloud_centers", PointCloud2)
+        self.pub_recording = rospy.Publisher("/mission/recording", Bool, queue_size=1, latch=True)
+        self.pub_waypoint = rospy.Publisher("/mission/waypoint", Int32, queue_size=1, latch=True)
+        self.pub_recording.publish(Bool(False))
+        self.pub_waypoint.publish(Int32(-1))
+        self._truth_msg = None
+        self._home = None
+
+    # --- set-up ----------------------------------------------------------------------------
+    def wait_ready(self):
+        rospy.loginfo("%s waiting for the simulator, mapping, localisation and planner", NAME)
+        mf.wait_for_scouting_services(self.flight, float(self.p.get("ready_timeout", 300.0)))
+        rospy.wait_for_service("/plan_path", timeout=float(self.p.get("ready_timeout", 300.0)))
+        self._truth_msg = mf.truth_trees(120.0, self.truth_latest)
+
+    def world(self):
+        return {k: rospy.get_param("/orchard_sim/world/" + k, None) for k in WORLD_KEYS}
+
+    def truth(self):
+        return [{"id": int(t.id), "row": int(t.row), "x": t.position.x, "y": t.position.y, "height": t.height,
+                 "trunk_diameter": t.trunk_diameter, "crown_width": t.crown_width}
+                for t in self._truth_msg.trees]
+
+    # --- scouting and localisation (orchard_mapping.mission_flight) -------------------------
+    def scout(self, on_stage):
+        sp = mf.ScoutParams.from_params(self.p)
+        truths = mf.trees_of(self._truth_msg)
+        wall0 = time.time()
+        out = mf.scout(self.flight, sp, self.output, truths, NAME, on_stage=on_stage)
+        self.recorder.start()   # subscribed now, before the first hover
+        self._home = self.flight.home
+        estimates = mf.trees_of(out.loc.trees)
+        final = evaluation.evaluate(estimates, truths, sp.match_distance)
+        voxels = mf.occupied_voxels(10.0, self.centers)
+        direction = mf.row_direction(estimates)
+        report = mf.localisation_report(sp, out, self.flight, truths, estimates, final, direction, None, False,
+                                        voxels, rospy.get_time() - out.sim_start, time.time() - wall0)
+        plot_args = mf.scout_plot_args(voxels, estimates, truths, direction, out, sp.lane_pass)
+        mf.write_localisation_outputs(self.output, report, estimates, truths, final, plot_args, NAME)
+        rospy.loginfo("%s localisation: %d found, %d missed, %d spurious, max deviation %s m", NAME, final.found,
+                      final.missed, final.spurious, mf.fmt(final.max_deviation_m))
+        return ScoutResult(
+            trees=[TreeEstimate(t.id, t.x, t.y, t.row, t.height) for t in estimates],
+            collection_waypoints=[pose_of(p) for p in out.loc.collection_waypoints.poses],
+            scouting_waypoints=[pose_of(p) for p in out.scouting_poses],
+            lane_waypoints=[pose_of(p) for p in out.lane_poses] if out.lane_flown else [],
+            scouting_path=list(out.scouting_trail),
+            lane_path=list(out.lane_trail),
+            scouting_flown_m=out.scouting_flown, lane_flown_m=out.lane_flown_m, altitude=out.altitude,
+            takeoff_time=out.sim_start, localisation=mf.finite(report),
+            files={"trees_csv": os.path.join(self.output, "trees.csv"),
+                   "localisation": os.path.join(self.output, "localisation.json"),
+                   "scout_top_view": os.path.join(self.output, "top_view.png")})
+
+    # --- clock and pose --------------------------------------------------------------------
+    def now(self):
+        return rospy.get_time()
+
+    def sleep(self, seconds):
+        if seconds > 0:
+            rospy.sleep(seconds)
+
+    def pose(self):
+        o = self.flight.odom
+        if o is None:
+            raise RuntimeError("no /odom yet")
+        return Pose(o[0], o[1], o[2], self.flight.odom_yaw)
+
+    def home(self):
+        h = self._home or self.flight.home
+        if h is None:
+            raise RuntimeError("home unknown: no /odom before take-off")
+        return Pose(h[0], h[1], h[2], 0.0)
+
+    # --- planning and flight ---------------------------------------------------------------
+    def plan(self, start, goal, planner, time_limit):
+        req = PlanPathRequest()
+        req.start, req.goal = stamped(start), stamped(goal)
+        req.planner, req.time_limit = planner, float(time_limit)
+        timeout = float(time_limit) + float(self.p.get("plan_call_timeout", 60.0))
+        rospy.wait_for_service("/plan_path", timeout=timeout)
+        res = rospy.ServiceProxy("/plan_path", PlanPath)(req)
+        rospy.loginfo("%s plan_path %s (%.1f s): %s", NAME, planner, time_limit,
+                      res.message or ("%.2f m in %.0f ms" % (res.length, res.planning_time * 1000.0)))
+        return PlanReply(bool(res.success), res.message, [pose_of(p.pose) for p in res.path.poses],
+                         float(res.length), float(res.planning_time))
+
+    def fly(self, pose, speed, tolerance, pitch):
+        return self.flight.fly(pose.x, pose.y, pose.z, pose.yaw, pitch, speed, tolerance)
+
+    def camera(self, on):
+        try:
+            rospy.ServiceProxy("/camera/enable", SetBool)(bool(on))
+        except rospy.ServiceException as exc:
+            rospy.logwarn("%s camera/enable %s failed: %s", NAME, on, exc)
+
+    def recording(self, on, tree_id):
+        self.recorder.set_recording(on)
+        self.pub_waypoint.publish(Int32(int(tree_id) if on else -1))
+        self.pub_recording.publish(Bool(bool(on)))
+
+    def land(self):
+        res = rospy.ServiceProxy("/drone/land", Trigger)()
+        return res.success, res.message
+
+    # --- outputs ---------------------------------------------------------------------------
+    def save_map(self, path):
+        return mf.save_map(path, NAME)
+
+    def save_fusion(self, timeout):
+        try:
+            rospy.wait_for_service("/tree_fusion/save", timeout=max(timeout, 0.1))
+        except rospy.ROSException:
+            return None, "service /tree_fusion/save not available after %.0f s" % timeout
+        try:
+            res = rospy.ServiceProxy("/tree_fusion/save", Trigger)()
+            return res.success, res.message
+        except rospy.ServiceException as exc:
+            return False, "/tree_fusion/save failed: %s" % exc
+
+    def write_report(self, output):
+        try:
+            report = importlib.import_module("orchard_bringup.report")
+            write = report.write_report
+        except (ImportError, AttributeError) as exc:
+            rospy.logerr("%s report not written: orchard_bringup.report.write_report is not importable (%s)",
+                         NAME, exc)
+            return False, "orchard_bringup.report.write_report not importable: %s" % exc
+        try:
+            write(output)
+            return True, os.path.join(output, "report.md")
+        except Exception as exc:  # the report's fault must not lose mission.json
+            rospy.logerr("%s write_report(%s) failed: %s: %s", NAME, output, type(exc).__name__, exc)
+            return False, "write_report failed: %s: %s" % (type(exc).__name__, exc)
+
+    def close_bag(self):
+        return self.recorder.close()
+
+    def collisions(self):
+        return self.flight.collisions
+
+    def flown(self):
+        return self.flight.flown
+
+    def trail(self):
+        return list(self.flight.trail)
+
+    def voxels(self):
+        return mf.occupied_voxels(5.0, self.centers)
+
+    def stopping(self):
+        return rospy.is_shutdown()

@@ -1,0 +1,134 @@
+#!/usr/bin/env python3
+"""Rostest check of mission.test and mission_plan_failure.test: waits for the mission executive to
+end (its latched ~state DONE or ABORTED and mission.json saying so), then checks mission.json, the
+bag, the map and the recording topics against the parameters:
+
+~output (folder), ~timeout (s, wall), ~expect_skipped (list of tour indices that must be skipped;
+[] = every waypoint visited), ~unseen_allowed (int: how many true trees may be seen by no visited
+waypoint within ~max_range inside ~hfov_deg; 0 = every tree seen).
+"""
+import json
+import math
+import os
+import sys
+import time
+import unittest
+
+import rosbag
+import rospy
+import rostest
+from std_msgs.msg import Bool, Int32, String
+
+from orchard_bringup.mission.geometry import Pose, trees_covered
+
+CAMERA_TOPICS = ("/camera/color/image_raw", "/camera/depth/image_rect_raw", "/camera/depth/color/points")
+
+
+class Truth:
+    def __init__(self, d):
+        self.id, self.x, self.y = d["id"], d["x"], d["y"]
+
+
+class MissionTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("check_mission")
+        cls.output = rospy.get_param("~output")
+        timeout = float(rospy.get_param("~timeout", 1500.0))
+        cls.expect_skipped = [int(i) for i in rospy.get_param("~expect_skipped", [])]
+        cls.unseen_allowed = int(rospy.get_param("~unseen_allowed", 0))
+        cls.max_range = float(rospy.get_param("~max_range", 3.0))
+        cls.hfov = float(rospy.get_param("~hfov_deg", 87.0))
+        cls.recording_seen = []
+        cls.waypoint_ids = set()
+        rospy.Subscriber("/mission/recording", Bool, lambda m: cls.recording_seen.append(m.data))
+        rospy.Subscriber("/mission/waypoint", Int32, lambda m: cls.waypoint_ids.add(m.data))
+        states = []
+        rospy.Subscriber("/mission/state", String, lambda m: states.append(m.data))
+        started = time.time()
+        deadline = started + timeout
+        path = os.path.join(cls.output, "mission.json")
+        cls.mission = None
+        while time.time() < deadline and not rospy.is_shutdown():
+            if states and states[-1] in ("DONE", "ABORTED") and os.path.isfile(path) \
+                    and os.path.getmtime(path) > started:
+                with open(path) as f:
+                    data = json.load(f)
+                if data["mission"]["states"] and data["mission"]["states"][-1] in ("DONE", "ABORTED"):
+                    cls.mission = data
+                    break
+            time.sleep(1.0)
+        if cls.mission is not None:
+            m = cls.mission["mission"]
+            rospy.loginfo("[check_mission] %s", json.dumps({k: m.get(k) for k in (
+                "finished", "stopped_in", "reason", "collisions", "skipped_waypoints", "failed_goals", "wall_time_s",
+                "sim_time_s", "real_time_factor", "path_length_m", "planning")}))
+
+    def setUp(self):
+        self.assertIsNotNone(self.mission, "the mission did not end (DONE / ABORTED) within the timeout")
+
+    def test_finished_without_collisions(self):
+        m = self.mission["mission"]
+        self.assertTrue(m["finished"], (m["stopped_in"], m["reason"]))
+        self.assertIsNone(m["stopped_in"])
+        self.assertEqual(m["collisions"], 0)
+        self.assertEqual(self.mission["mission"]["states"][-1], "DONE")
+
+    def test_waypoints_visited_or_skipped_as_expected(self):
+        wps = self.mission["waypoints"]
+        self.assertGreater(len(wps), 0)
+        for w in wps:
+            if w["index"] in self.expect_skipped:
+                self.assertEqual(w["status"], "skipped", w)
+                self.assertTrue(w["attempts"] and all(not a["success"] for a in w["attempts"]), w)
+                self.assertIn("GOAL_OUT_OF_BOUNDS", w["message"])
+            else:
+                self.assertEqual(w["status"], "visited", w)
+                self.assertIsNotNone(w["hover"])
+                self.assertGreater(w["hover"][1], w["hover"][0])
+        self.assertEqual(self.mission["mission"]["skipped_waypoints"], len(self.expect_skipped))
+
+    def test_every_true_tree_seen_from_a_visited_waypoint(self):
+        truths = [Truth(t) for t in self.mission["truth"]]
+        self.assertEqual(len(truths), self.mission["world"]["trees"])
+        self.assertGreater(len(truths), 0)
+        visited = [Pose(*w["pose"]) for w in self.mission["waypoints"] if w["status"] == "visited"]
+        cover = trees_covered(truths, visited, self.max_range, self.hfov)
+        unseen = [i for i, seen in cover.items() if not seen]
+        self.assertLessEqual(len(unseen), self.unseen_allowed,
+                             "true trees %s: no visited waypoint faces them within %.1f m" % (unseen, self.max_range))
+
+    def test_bag_closed_and_readable_with_camera_messages(self):
+        bag_path = os.path.join(self.output, "mission.bag")
+        self.assertEqual(self.mission["files"].get("bag"), bag_path)
+        self.assertFalse(os.path.exists(bag_path + ".active"))
+        with rosbag.Bag(bag_path) as bag:
+            topics = bag.get_type_and_topic_info().topics
+            for t in CAMERA_TOPICS:
+                self.assertIn(t, topics)
+                self.assertGreater(topics[t].message_count, 0, t)
+            self.assertIn("/tf_static", topics)
+            n = sum(1 for _ in bag.read_messages(topics=["/camera/color/camera_info"]))
+            self.assertGreater(n, 0)
+
+    def test_map_and_files(self):
+        for name in ("map.bt", "mission_top_view.png", "localisation.json", "trees.csv"):
+            path = os.path.join(self.output, name)
+            self.assertTrue(os.path.isfile(path) and os.path.getsize(path) > 0, path)
+
+    def test_recording_topics(self):
+        self.assertIn(True, self.recording_seen)
+        visited_ids = {w["tree_id"] for w in self.mission["waypoints"] if w["status"] == "visited"}
+        self.assertTrue(visited_ids <= self.waypoint_ids | {-1}, (visited_ids, self.waypoint_ids))
+
+    def test_paths_and_planning(self):
+        m = self.mission["mission"]
+        self.assertGreater(m["path_length_m"]["scouting"], 0.0)
+        self.assertGreater(m["path_length_m"]["collection"], 0.0)
+        self.assertGreater(len(self.mission["paths"]["planned"]), 0)
+        self.assertEqual(m["planning"]["planned"], len(self.mission["paths"]["planned"]))
+        self.assertTrue(math.isfinite(m["sim_time_s"]) and m["sim_time_s"] > 0)
+
+
+if __name__ == "__main__":
+    rostest.rosrun("orchard_bringup", "check_mission", MissionTest, sys.argv)

@@ -1,0 +1,203 @@
+"""The executive's state machine driven through plain fake ports (no ROS): the nominal mission,
+a skipped waypoint, an aborted fly_to, a missing fusion service and report, a shutdown."""
+import json
+import math
+import os
+
+import pytest
+
+from orchard_bringup.mission.config import MissionConfig
+from orchard_bringup.mission.executive import MissionExecutive, ScoutResult
+from orchard_bringup.mission.geometry import Pose, TreeEstimate
+from orchard_bringup.mission.planning import PlanReply
+
+
+class FakePorts:
+    """A drone that teleports; a planner that returns the straight line below `ceiling`."""
+
+    def __init__(self, trees=3, fly_fail_at=(), stop_after_hovers=None, fusion=None, report_ok=True):
+        self.t = 0.0
+        self.here = Pose(-2.0, 0.0, 0.0)
+        self.home_pose = Pose(-2.0, 0.0, 0.0)
+        self.trees = [TreeEstimate(i, 1.5 * i, 0.0, 0) for i in range(trees)]
+        self.fly_calls = 0
+        self.fly_fail_at = set(fly_fail_at)
+        self.hovers = []
+        self.recording_log = []
+        self.stop_after_hovers = stop_after_hovers
+        self.fusion = fusion
+        self.report_ok = report_ok
+        self.landed = False
+        self.bag_closed = 0
+        self.camera_log = []
+        self.trail_pts = []
+        self.stop = False
+
+    def wait_ready(self): pass
+    def world(self): return {"rows": 1, "trees_per_row": len(self.trees)}
+    def truth(self): return [{"id": t.id, "row": 0, "x": t.x, "y": t.y} for t in self.trees]
+
+    def scout(self, on_stage):
+        for s in ("TAKEOFF", "SCOUTING", "LOCALISING", "LANE_PASS", "LOCALISING"):
+            on_stage(s)
+        self.here = Pose(-1.0, 2.0, 3.5)
+        wps = [Pose(t.x, 2.0, 1.2, -math.pi / 2) for t in self.trees]
+        return ScoutResult(trees=list(self.trees), collection_waypoints=wps, scouting_path=[(0, 0, 3.5), (5, 0, 3.5)],
+                           scouting_flown_m=5.0, altitude=3.5, takeoff_time=0.0)
+
+    def now(self): return self.t
+    def sleep(self, s): self.t += s
+    def pose(self): return self.here
+    def home(self): return self.home_pose
+
+    def plan(self, start, goal, planner, time_limit):
+        if goal.z > 10.0:
+            return PlanReply(False, "GOAL_OUT_OF_BOUNDS", planning_time=0.001)
+        mid = Pose((start.x + goal.x) / 2, (start.y + goal.y) / 2, (start.z + goal.z) / 2, goal.yaw)
+        return PlanReply(True, "", [start, mid, goal], math.dist(start.xyz(), goal.xyz()), 0.02)
+
+    def fly(self, pose, speed, tolerance, pitch):
+        self.fly_calls += 1
+        if self.fly_calls in self.fly_fail_at:
+            return False, "collision with tree 1 crown"
+        self.t += math.dist(self.here.xyz(), pose.xyz()) / speed
+        self.here = Pose(pose.x, pose.y, pose.z, pose.yaw)
+        self.trail_pts.append(pose.xyz())
+        return True, ""
+
+    def camera(self, on): self.camera_log.append(on)
+
+    def recording(self, on, tree_id):
+        self.recording_log.append((on, tree_id))
+        if not on:
+            self.hovers.append(tree_id)
+            if self.stop_after_hovers is not None and len(self.hovers) >= self.stop_after_hovers:
+                self.stop = True
+
+    def land(self):
+        self.landed = True
+        return True, ""
+
+    def save_map(self, path):
+        open(path, "w").write("map")
+        return True
+
+    def save_fusion(self, timeout):
+        return (None, "service /tree_fusion/save not available") if self.fusion is None else self.fusion
+
+    def write_report(self, output):
+        return (True, "report.md") if self.report_ok else (False, "orchard_bringup.report not importable")
+
+    def close_bag(self):
+        self.bag_closed += 1
+        return "/x/mission.bag"
+
+    def collisions(self): return 0
+    def flown(self): return float(len(self.trail_pts))
+    def trail(self): return list(self.trail_pts)
+    def voxels(self): return None
+    def stopping(self): return self.stop
+
+
+def run(tmp_path, ports, **cfg):
+    ex = MissionExecutive(MissionConfig.from_dict(cfg), ports, str(tmp_path), log=lambda s: None)
+    result = ex.run()
+    on_disk = json.load(open(os.path.join(str(tmp_path), "mission.json")))
+    return result, on_disk
+
+
+def test_nominal_mission_visits_every_tree_and_reports(tmp_path):
+    ports = FakePorts()
+    result, on_disk = run(tmp_path, ports, record_time=2.0, settle_time=0.5)
+    m = on_disk["mission"]
+    assert m["finished"] and m["stopped_in"] is None and m["reason"] is None
+    assert [w["status"] for w in on_disk["waypoints"]] == ["visited"] * 3
+    assert sorted(w["tree_id"] for w in on_disk["waypoints"]) == [0, 1, 2]
+    for w in on_disk["waypoints"]:
+        assert w["hover"][1] - w["hover"][0] == pytest.approx(2.0)
+        assert w["planner"] == "RRTConnect" and w["path_length_m"] > 0
+    assert ports.recording_log[:2] == [(True, on_disk["waypoints"][0]["tree_id"]), (False, -1)]
+    assert ports.landed and ports.bag_closed >= 1
+    assert m["states"][-4:] == ["LANDING", "SAVING", "REPORTING", "DONE"]
+    assert m["planning"]["segments"] == 4 and m["planning"]["planned"] == 4     # 3 waypoints + home
+    assert m["fusion"] == {"saved": False, "available": False, "message": "service /tree_fusion/save not available"}
+    assert m["report"]["written"] is True
+    assert on_disk["files"]["bag"] == "/x/mission.bag" and os.path.isfile(on_disk["files"]["map"])
+    assert os.path.isfile(os.path.join(str(tmp_path), "mission_top_view.png"))
+    assert m["path_length_m"]["scouting"] == 5.0 and m["path_length_m"]["collection"] > 0
+    assert len(on_disk["paths"]["planned"]) == 4
+    # The tour starts at the snake's end nearer to the drone (at x = -1 after scouting).
+    assert on_disk["waypoints"][0]["pose"][0] == pytest.approx(0.0)
+
+
+def test_a_waypoint_whose_plans_all_fail_is_skipped_and_the_rest_visited(tmp_path):
+    ports = FakePorts()
+    _, on_disk = run(tmp_path, ports, inject_plan_failure=[1])
+    statuses = [w["status"] for w in on_disk["waypoints"]]
+    assert statuses == ["visited", "skipped", "visited"]
+    skipped = on_disk["waypoints"][1]
+    assert len(skipped["attempts"]) == 3 and all(a["injected"] for a in skipped["attempts"])
+    assert "GOAL_OUT_OF_BOUNDS" in skipped["message"]
+    assert on_disk["mission"]["finished"] and on_disk["mission"]["skipped_waypoints"] == 1
+    assert on_disk["mission"]["planning"]["retries"] == 2
+
+
+def test_one_injected_attempt_is_recovered_by_the_next_planner(tmp_path):
+    _, on_disk = run(tmp_path, FakePorts(), inject_plan_failure=[0], inject_plan_failure_attempts=1)
+    w = on_disk["waypoints"][0]
+    assert w["status"] == "visited" and w["planner"] == "BITstar"
+
+
+def test_an_aborted_fly_to_is_recorded_and_the_mission_goes_on(tmp_path):
+    ports = FakePorts(fly_fail_at={1})
+    _, on_disk = run(tmp_path, ports)
+    assert [w["status"] for w in on_disk["waypoints"]] == ["failed", "visited", "visited"]
+    assert "collision" in on_disk["waypoints"][0]["message"]
+    assert on_disk["mission"]["failed_goals"] == 1 and on_disk["mission"]["finished"]
+
+
+def test_repeated_fly_failures_send_the_drone_home(tmp_path):
+    ports = FakePorts(fly_fail_at={1, 2})
+    _, on_disk = run(tmp_path, ports, max_consecutive_fly_failures=2)
+    assert [w["status"] for w in on_disk["waypoints"]] == ["failed", "failed", "pending"]
+    assert ports.landed and on_disk["mission"]["finished"]
+    assert any("returning home" in e[1] for e in on_disk["mission"]["events"])
+
+
+def test_shutdown_leaves_a_partial_mission_json_saying_where(tmp_path):
+    ports = FakePorts(stop_after_hovers=1)
+    _, on_disk = run(tmp_path, ports)
+    m = on_disk["mission"]
+    assert not m["finished"] and m["stopped_in"] == "HOVERING" and "shutdown" in m["reason"]
+    assert [w["status"] for w in on_disk["waypoints"]] == ["visited", "pending", "pending"]
+    assert ports.bag_closed >= 1 and not ports.landed     # no flight after a shutdown
+
+
+def test_a_fault_in_the_air_lands_the_drone(tmp_path):
+    ports = FakePorts()
+    ports.trail = lambda: (_ for _ in ()).throw(RuntimeError("odometry lost"))
+    _, on_disk = run(tmp_path, ports)
+    m = on_disk["mission"]
+    assert not m["finished"] and m["stopped_in"] == "LOCALISING" and "odometry lost" in m["reason"]
+    assert ports.landed
+
+
+def test_report_failure_is_recorded_not_fatal(tmp_path):
+    _, on_disk = run(tmp_path, FakePorts(report_ok=False, fusion=(True, "perception.json")))
+    m = on_disk["mission"]
+    assert m["finished"] and m["report"]["written"] is False and "not importable" in m["report"]["message"]
+    assert m["fusion"]["saved"] is True
+
+
+def test_a_sleep_interrupted_by_the_shutdown_is_a_stop_not_a_fault(tmp_path):
+    ports = FakePorts()
+
+    def interrupted_sleep(s):
+        ports.stop = True
+        raise RuntimeError("ROS shutdown request")
+    ports.sleep = interrupted_sleep
+    _, on_disk = run(tmp_path, ports)
+    m = on_disk["mission"]
+    assert not m["finished"] and m["stopped_in"] == "HOVERING"
+    assert m["reason"].startswith("shutdown requested") and not ports.landed
+    assert ports.recording_log == [] and ports.bag_closed >= 1   # interrupted in the settle time
