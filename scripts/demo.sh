@@ -23,6 +23,15 @@ sys.exit(0 if m["finished"] else 1)
 PY
 echo "[demo] mission: $OUTPUT/mission.json, bag $OUTPUT/mission.bag, top view $OUTPUT/mission_top_view.png"
 if [ -f "$OUTPUT/report.md" ]; then
+  # The report is for people: check that report.html opens in a real (headless) browser with every plot.
+  python3 - "$OUTPUT/report.html" <<'PY' || { echo "[demo] $OUTPUT/report.html does not render every image" >&2; exit 1; }
+import sys
+from orchard_bringup.report.browser_check import broken_images, check_html
+result = check_html(sys.argv[1])
+bad = broken_images(result)
+print("[demo] report.html opened in %s: %d images, %d broken" % (result["browser"], len(result["images"]), len(bad)))
+sys.exit(1 if bad else 0)
+PY
   echo "[demo] report: $OUTPUT/report.md ($OUTPUT/report.json, $OUTPUT/report.html)"
 else
   echo "[demo] no report.md was written (see mission.json 'mission.report'); log: $OUTPUT/demo.log" >&2; exit 1
