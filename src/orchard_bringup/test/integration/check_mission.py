@@ -116,6 +116,21 @@ class MissionTest(unittest.TestCase):
             path = os.path.join(self.output, name)
             self.assertTrue(os.path.isfile(path) and os.path.getsize(path) > 0, path)
 
+    def test_report_written(self):
+        """The mission ends with the report (issue 4): its figures are the mission's, every true tree mapped."""
+        for name in ("report.json", "report.md", "report.html", "report_trees.csv", "trees.geojson"):
+            path = os.path.join(self.output, name)
+            self.assertTrue(os.path.isfile(path) and os.path.getsize(path) > 0, path)
+        with open(os.path.join(self.output, "report.json")) as f:
+            report = json.load(f)
+        m = self.mission["mission"]
+        for key in ("finished", "collisions", "skipped_waypoints"):
+            self.assertEqual(report["mission"][key], m[key], key)
+        loc = report["localisation"]
+        self.assertEqual(loc["found"], len(self.mission["truth"]), loc)
+        self.assertEqual(loc["spurious"], 0, loc)
+        self.assertLessEqual(loc["max_deviation_m"], 0.05, loc)  # the paper's figure (sec. 8)
+
     def test_recording_topics(self):
         self.assertIn(True, self.recording_seen)
         visited_ids = {w["tree_id"] for w in self.mission["waypoints"] if w["status"] == "visited"}
