@@ -28,14 +28,23 @@ fused:                             # the fused detector of the paper's conclusio
   crown_ratio: 0.5                 # (float, -, (0, 10]) crown width / height drawn for a cluster without a width
 
 evaluation:                        # the paper's section 8 against /sim/ground_truth/frame
-  min_visible: 0.5                 # (float, -, [0, 1]) visible_fraction of a "full tree" (with fully_in_view and
-                                   #   in_depth_range), sec. 8.1 "a full tree visible in the input"
+  min_visible: 0.5                 # (float, -, [0, 1]) visible_fraction of a "full tree", sec. 8.1 "a full tree
+                                   #   visible in the input": YOLO with the colour FrameTruth's fully_in_view (not
+                                   #   in_depth_range: RGB sees past 3 m); PCP/fused with the depth rule below
+                                   #   (fusion/frame_eval.py)
   tp_gate: 0.5                     # (float, m, (0, 10]) cluster stem to true stem for "the cluster holds the tree"
   tp_min_height_ratio: 0.7         # (float, -, [0, 1]) cluster height within (1 - ratio) x true height: "the whole
                                    #   tree" (orchard_pcp/evaluate.py: 70 % of the rows)
   roi_half_angle_x_deg: 25.0       # (float, deg, (0, 89]) orchard_pcp's ROI (roi/half_angle_x_deg): full trees outside
                                    #   the PCP input are no FN (sec. 6 "ROI around the centre")
   roi_half_angle_y_deg: 26.0       # (float, deg, (0, 89]) orchard_pcp roi/half_angle_y_deg
+                                   #   PCP/fused full tree (depth rule): the true tree's base, top, crown sides and
+                                   #   near side, in the cloud's optical frame at its stamp, lie inside this frustum
+  roi_z_min: 0.2                   # (float, m, [0, 50]) ... with the near side beyond this (orchard_pcp roi/z_min)
+  roi_boundary_margin: 0.05        # (float, m, [0, 1]) ... at least this far from its planes (orchard_pcp
+                                   #   checks/boundary_margin: a nearer point makes the cluster partial, sec. 6)
+  depth_max: 3.0                   # (float, m, (0, 100]) ... and base and top (the tree axis) within the depth
+                                   #   range, sec. 9 (FrameTruth's in_depth_range wants the crown's far side too)
   yolo_min_visible: 0.30           # (float, -, [0, 1]) YOLO truth boxes: orchard_sim's labelling rule LABEL_MIN_VISIBLE
   yolo_min_side: 0.02              # (float, -, [0, 1]) ... LABEL_MIN_SIDE, box side / image side
   min_seen: 2                      # (int, -, [1, 1000]) table 2: trees seen (full) in at least this many frames (sec. 8.1)

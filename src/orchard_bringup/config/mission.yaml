@@ -46,6 +46,8 @@ collection:
   inject_plan_failure_attempts: -1  # (int, -, [-1, 1000]) how many first attempts fail there; -1 = all
   max_range: 3.0               # (float, m, (0, 100]) sec. 9 depth range: a waypoint is paired with the tree it faces
                                #   within this distance
-  hfov_deg: 87.0               # (float, deg, (0, 180)) D435i depth horizontal FoV, for the same pairing
+  hfov_deg: 87.0               # (float, deg, (0, 180)) D435i depth horizontal FoV, for the same pairing. Not the
+                               #   view the waypoints are placed for: mission.launch's collection_hfov/vfov give
+                               #   tree_localisation PCP's ROI (orchard_pcp config/pcp.yaml roi/*), sec. 6
   fusion_timeout: 10.0         # (float, s of wall time, [0, 3600]) wait for /tree_fusion/save; missing is recorded
   trail_step: 0.2              # (float, m, (0, 10]) spacing of the flown paths kept in mission.json

@@ -35,6 +35,24 @@
   <arg name="lane_pass" default="true" doc="fly the lanes after scouting to map the trunks (sec. 4.3)"/>
   <arg name="perception" default="true" doc="run launch/perception.launch (PCL pipeline, YOLO, fusion) on the camera"/>
   <arg name="record_time" default="2.0" doc="s of sim time recorded at each data-collection waypoint (sec. 5)"/>
+  <!-- Data-collection waypoints (orchard_mapping tree_localisation collection/*): the view a whole
+       tree must fit is PCP's ROI, not the depth camera's 87x58 deg FoV, or every cluster touches the
+       ROI boundary and is rejected as partial (sec. 6, 5 cm margin). The FoV args are twice
+       orchard_pcp config/pcp.yaml's roi/half_angle_x_deg (25) and roi/half_angle_y_deg (26), both
+       inside the D435i's depth FoV; keep them equal when changing the ROI. collection_fov_margin
+       keeps the tree 3 deg inside: 1.0-1.4 deg is the 5 cm boundary margin at 2-2.8 m, the rest
+       the near side of the crown top and the lower branches, nearer than the apex and the stem
+       base on the tree axis that the placement aims at (on the default mission's clouds, clusters
+       2 deg inside missed the margin by 1-1.5 cm there). Trees already at the largest feasible
+       stand-off are not moved by it. collection_max_range is the depth range the
+       tree axis must stay within: the simulator's depth_max (3 m, sec. 9) binds before PCP's ROI
+       z_max (3.5 m). The stand-off is still clamped by the lane (drone radius, clearance and the
+       opposite row's crowns): trees too tall for the ROI there are flown at the largest feasible
+       stand-off (the waypoint's fits = false). -->
+  <arg name="collection_hfov" default="50.0" doc="deg, horizontal view a whole tree must fit (2 x pcp roi/half_angle_x_deg)"/>
+  <arg name="collection_vfov" default="52.0" doc="deg, vertical view a whole tree must fit (2 x pcp roi/half_angle_y_deg)"/>
+  <arg name="collection_fov_margin" default="3.0" doc="deg, the tree kept this far inside that view (PCP's 5 cm ROI margin + crown)"/>
+  <arg name="collection_max_range" default="3.0" doc="m, depth range the tree axis stays within (simulated D435i depth_max)"/>
   <arg name="inject_plan_failure" default="[]" doc="fault test: tour indices whose plan attempts are made to fail"/>
   <arg name="inject_plan_failure_attempts" default="-1" doc="how many first attempts fail there; -1 = all"/>
   <arg name="planner_overlay" default="" doc="optional YAML over orchard_planner's config/planner.yaml"/>
@@ -71,6 +89,13 @@
   <include file="$(find orchard_mapping)/launch/tree_localisation.launch">
     <arg name="resolution" value="$(arg resolution)"/>
   </include>
+  <!-- After the include: these override the node's config/tree_localisation.yaml collection keys. -->
+  <group ns="tree_localisation">
+    <param name="collection/hfov" value="$(arg collection_hfov)"/>
+    <param name="collection/vfov" value="$(arg collection_vfov)"/>
+    <param name="collection/fov_margin" value="$(arg collection_fov_margin)"/>
+    <param name="collection/max_range" value="$(arg collection_max_range)"/>
+  </group>
   <!-- The field (M x N) is the planted rectangle with half a spacing of border (as in
        orchard_mapping's scout_and_map.launch): its corner and orientation follow from the world args. -->
   <include file="$(find orchard_mapping)/launch/scouting.launch">

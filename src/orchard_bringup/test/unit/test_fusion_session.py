@@ -28,8 +28,14 @@ def run(session, frames=6, crown_clump=True):
     return fused
 
 
+# The scene's camera sees three trees across 3.5 m at 2.5 m, wider than orchard_pcp's default ROI
+# (+-25 x +-26 deg): its synthetic clusters stand for a pipeline with this ROI (the depth rule of
+# frame_eval then counts all three trees as whole in the input).
+WIDE_ROI = dict(evaluation_roi_half_angle_x_deg=50.0, evaluation_roi_half_angle_y_deg=30.0)
+
+
 def new_session(**kw):
-    s = FusionSession(FusionConfig(**kw), use_gate=False)
+    s = FusionSession(FusionConfig(**dict(WIDE_ROI, **kw)), use_gate=False)
     s.set_color_camera(INTR)
     s.set_truth(TREES)
     return s
@@ -132,3 +138,20 @@ def test_a_true_tree_links_to_one_estimated_tree_only():
     s.set_map([TruthTree(id=5, x=0.0, y=0.0), TruthTree(id=6, x=0.3, y=0.0), TruthTree(id=7, x=1.5, y=0.0)])
     links = [t["truth"]["id"] if t["truth"] else None for t in s.trees()]
     assert links == [0, None, 1]
+
+
+def test_table2_seen_per_method_view():
+    # The colour FrameTruth never marks a tree full (its camera is narrower than the depth ROI):
+    # PCP and fused are still scored by the depth rule, YOLO (colour) is not.
+    s = new_session()
+    for k in range(4):
+        stamp = 10.0 + k / 15.0
+        T = T_map_camera(1.5 + 0.05 * k)
+        s.add_truth_frame(truth_frame(stamp, T, TREES, full=False))
+        s.add_pcp(pcp_frame(stamp, T, TREES))
+        s.add_yolo(yolo_frame(stamp + 0.001, T, TREES, dh=0.1))
+    doc = perception_json.build(s, "live")
+    assert doc["trees_seen_depth"] == {"0": 4, "1": 4, "2": 4} and doc["trees_seen"] == {}
+    assert doc["height"]["pcp"]["trees_scored"] == 3 and doc["height"]["fused"]["trees_scored"] == 3
+    assert doc["height"]["yolov3-tiny"]["trees_scored"] == 0 and doc["height"]["yolov3-tiny"]["trees_detected"] == 3
+    assert doc["methods"]["pcp"]["evaluation"]["recall"] == 1.0

@@ -103,6 +103,22 @@ def test_mission_layout_with_tf_and_cloud_maps(tmp_path):
     assert "/tf" in plan.play_topics
 
 
+def test_mission_bag_with_its_own_tree_map_is_not_mapped_again(tmp_path):
+    """A mission bag carries /trees/map: it is played (latched) instead of a second, mapping pass."""
+    from orchard_msgs.msg import FrameTruth, TreeArray
+    path = write_bag(str(tmp_path / "m.bag"), tf=True, cloud=True)
+    with rosbag.Bag(path, "a") as bag:
+        trees = TreeArray()
+        trees.header.frame_id = "map"
+        bag.write("/trees/map", trees, rospy.Time(10))
+        bag.write("/sim/ground_truth/frame", FrameTruth(), rospy.Time(10))
+    plan = make_plan(inspect_bag(path), PlanOptions())
+    assert plan.layout == "mission" and not plan.mapping
+    assert "/trees/map" in plan.play_topics and "/sim/ground_truth/frame" in plan.play_topics
+    forced = make_plan(inspect_bag(path), PlanOptions(mapping="true"))
+    assert forced.mapping and "/trees/map" not in forced.play_topics
+
+
 def test_use_tf_false_on_a_tf_bag_fixes_the_camera_and_drops_tf(tmp_path):
     info = inspect_bag(write_bag(str(tmp_path / "m.bag"), tf=True, cloud=True))
     plan = make_plan(info, PlanOptions(use_tf="false"))

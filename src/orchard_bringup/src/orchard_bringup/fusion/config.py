@@ -35,6 +35,9 @@ class FusionConfig:
     evaluation_tp_min_height_ratio: float = 0.7   # cluster height / true height for "the whole tree"
     evaluation_roi_half_angle_x_deg: float = 25.0  # PCP ROI (orchard_pcp roi/*): a full tree outside is no FN
     evaluation_roi_half_angle_y_deg: float = 26.0
+    evaluation_roi_z_min: float = 0.2             # m, PCP ROI nearest depth (orchard_pcp roi/z_min)
+    evaluation_roi_boundary_margin: float = 0.05  # m, orchard_pcp checks/boundary_margin (sec. 6)
+    evaluation_depth_max: float = 3.0             # m, depth range the tree's axis must lie within (sec. 9)
     evaluation_yolo_min_visible: float = 0.30     # orchard_sim's labelling rule (LABEL_MIN_VISIBLE)
     evaluation_yolo_min_side: float = 0.02        # ... (LABEL_MIN_SIDE, fraction of the image side)
     evaluation_min_seen: int = 2             # frames a tree must be seen in for the height table
@@ -58,6 +61,9 @@ class FusionConfig:
         rng("evaluation_tp_min_height_ratio", 0.0, 1.0)
         rng("evaluation_roi_half_angle_x_deg", 0.0, 89.0, lo_open=True)
         rng("evaluation_roi_half_angle_y_deg", 0.0, 89.0, lo_open=True)
+        rng("evaluation_roi_z_min", 0.0, 50.0)
+        rng("evaluation_roi_boundary_margin", 0.0, 1.0)
+        rng("evaluation_depth_max", 0.0, 100.0, lo_open=True)
         rng("evaluation_yolo_min_visible", 0.0, 1.0)
         rng("evaluation_yolo_min_side", 0.0, 1.0)
         rng("evaluation_min_seen", 1, 1000)

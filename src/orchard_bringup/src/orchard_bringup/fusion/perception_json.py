@@ -85,11 +85,18 @@ def build(session, source="live", yolo_info=None, examples=(), machine=None, rea
                        for m in sorted(session.yolo_methods) if methods.get(m, {}).get("ran")]
         if methods["fused"].get("ran"):
             names.append("fused")
+        # Seen (table 2's "frames where each tree appears"), in the view each method scores in
+        # (frame_eval): PCP and fused by the depth rule when their frames had a pose, YOLO by the colour one.
+        depth_names = [n for n in names if n in ("pcp", "fused")]
+        colour_names = [n for n in names if n not in depth_names]
         seen = dict(session.seen) if has_frames else None
-        doc["height"] = height_table(trees, names, seen, session.cfg.evaluation_min_seen)
-        doc["trunk_diameter"] = height_table(trees, names, seen, session.cfg.evaluation_min_seen, "trunk_diameter")
-        doc["crown_width"] = height_table(trees, names, seen, session.cfg.evaluation_min_seen, "crown_width")
+        seen_depth = dict(session.seen_depth) if has_frames and session.depth_rule_frames else seen
+        for key in ("height", "trunk_diameter", "crown_width"):
+            doc[key] = height_table(trees, colour_names, seen, session.cfg.evaluation_min_seen, key)
+            doc[key].update(height_table(trees, depth_names, seen_depth, session.cfg.evaluation_min_seen, key))
+            doc[key] = {n: doc[key][n] for n in names}
         doc["trees_seen"] = {str(k): v for k, v in sorted(session.seen.items())}
+        doc["trees_seen_depth"] = {str(k): v for k, v in sorted(session.seen_depth.items())}
         doc["truth_frames"] = dict(session.truth_counts)
     return clean(doc)
 

@@ -71,3 +71,4 @@ class TruthTree:
     height: float = NAN
     trunk_diameter: float = NAN
     crown_width: float = NAN
+    z: float = 0.0                     # ground at the stem (m, map); /sim/ground_truth/trees' position.z

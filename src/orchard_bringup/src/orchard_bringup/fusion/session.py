@@ -87,7 +87,9 @@ class FusionSession:
         self.gated_frames = 0
         self.unpaired_pcp = 0
         self.truth_frames = collections.OrderedDict()    # stamp -> TruthFrame (bounded)
-        self.seen = collections.Counter()                # true id -> frames it was full in
+        self.seen = collections.Counter()                # true id -> colour frames it was full in (YOLO)
+        self.seen_depth = collections.Counter()          # true id -> PCP frames it was full in (depth rule)
+        self.depth_rule_frames = 0                       # PCP frames scored by the depth rule (had a pose)
         self.pending_eval = []                           # (kind, stamp, payload) waiting for truth
         self.pcp_waiting = collections.deque()           # PCP frames waiting for a YOLO pair
         self.yolo_recent = collections.deque(maxlen=30)  # (frame, T_camera_map, view indices)
@@ -99,7 +101,8 @@ class FusionSession:
         self._tree_cache = None
         self.default_yolo_method = "yolov3-tiny"
         self.truth_counts = collections.Counter(frames=0, boxes=0, fully_in_view=0, in_depth_range=0, visible=0,
-                                                full=0)   # what the FrameTruth boxes were (diagnostics)
+                                                full=0)   # what the FrameTruth boxes were (diagnostics; full:
+                                                          # the colour rule, YOLO's)
 
     # --- inputs ------------------------------------------------------------------------------
     def set_map(self, trees):
@@ -215,7 +218,7 @@ class FusionSession:
 
     def _cluster_payload(self, frame):
         stems = np.array([to_map(frame.T_map_frame, d.position)[:2] for d in frame.detections]).reshape(-1, 2)
-        return stems, [d.height for d in frame.detections]
+        return stems, [d.height for d in frame.detections], frame.T_map_frame
 
     def _evaluate_later(self, kind, stamp, payload):
         self.pending_eval.append((kind, stamp, payload))
@@ -242,9 +245,13 @@ class FusionSession:
                 keep.append((kind, stamp, payload))
                 continue
             if kind in (PCP, FUSED):
-                stems, heights = payload
-                self.scores[kind].add(frame_eval.score_clusters(stems, heights, tf, self.truth_trees, self.cfg,
-                                                                self.color_intr))
+                stems, heights, T_map_depth = payload
+                score = frame_eval.score_clusters(stems, heights, tf, self.truth_trees, self.cfg,
+                                                  self.color_intr, T_map_depth)
+                self.scores[kind].add(score)
+                if kind == PCP and score["rule"] == "depth":
+                    self.depth_rule_frames += 1
+                    self.seen_depth.update(score["full"])   # fused frames are PCP frames: counted once
             else:
                 boxes, scores = payload
                 w = self.color_intr["width"] if self.color_intr else 0

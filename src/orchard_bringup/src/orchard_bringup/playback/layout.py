@@ -30,6 +30,9 @@ COMPRESSED = "sensor_msgs/CompressedImage"
 CLOUD = "sensor_msgs/PointCloud2"
 CAMERA_INFO = "sensor_msgs/CameraInfo"
 TF = "tf2_msgs/TFMessage"
+TREES_TOPIC = "/trees/map"                      # the mission's mapped trees (orchard_msgs/TreeArray)
+LATCHED_TOPICS = (TREES_TOPIC, "/sim/ground_truth/trees")
+FRAME_TRUTH_TOPIC = "/sim/ground_truth/frame"   # the simulator's per-frame truth: playback scores too
 
 PCP, YOLO, MAPPER = "pcp", "yolo", "mapper"
 
@@ -195,7 +198,10 @@ def make_plan(info, options):
                             % (names["points"], options.map_frame, options.camera_frame,
                                "neither" if not has_cloud and not use_tf else
                                ("no tf link" if has_cloud else "no point cloud")))
-    mapping = can_map if options.mapping == "auto" else options.mapping == "true"
+    # A mission bag carries the mission's own /trees/map: mapping again would need a second pass over
+    # the bag (the clock going back between passes upsets every tf buffer), and gives the same trees.
+    has_map = info.has(TREES_TOPIC)
+    mapping = (can_map and not has_map) if options.mapping == "auto" else options.mapping == "true"
 
     play = [color.bag_topic, pcp_stream.bag_topic]
     consumers = {color.bag_topic: {YOLO}, pcp_stream.bag_topic: {PCP} | ({MAPPER} if mapping else set())}
@@ -210,6 +216,11 @@ def make_plan(info, options):
         consumers[depth_info] = {PCP}
     if info.has(TF_STATIC_TOPIC):
         play.append(TF_STATIC_TOPIC)
+    for topic in LATCHED_TOPICS:  # recorded once (latched) by the mission; truth only in simulator bags
+        if info.has(topic) and not (topic == TREES_TOPIC and mapping):
+            play.append(topic)
+    if info.has(FRAME_TRUTH_TOPIC):
+        play.append(FRAME_TRUTH_TOPIC)
     if use_tf and info.has(TF_TOPIC):
         play.append(TF_TOPIC)
     elif info.has(TF_TOPIC):
