@@ -11,7 +11,7 @@ threads: 2                  # (int, >= 1) CPU threads of the runtime
 map_frame: map              # (str) frame of /trees/map when its header has none (REP-105)
 use_depth: true             # (bool) subscribe to the aligned depth (stem-depth height; distance without a map)
 depth_max_age: 0.1          # (float, s) max stamp difference between a colour image and the depth used with it
-tf_timeout: 0.05            # (float, s) wait for the camera <- map transform at the image stamp
+tf_timeout: 0.05            # (float, s of wall time) wait for the camera <- map transform at the image stamp
 min_image_side: 32          # (int, px) smaller colour images are ignored with a warning
 publish_annotated: true     # (bool) publish yolo/image_annotated (boxes + heights, the paper's figure 9)
 log_throttle: 5.0           # (float, s) repeat period of a problem's log after its first, unthrottled, report

@@ -148,8 +148,13 @@ void PcpNodelet::depthCallback(const sensor_msgs::ImageConstPtr& msg) {
 bool PcpNodelet::lookup(const std_msgs::Header& header, Eigen::Isometry3d& T) {
   if (!tf_buffer_) return false;
   geometry_msgs::TransformStamped ts;
+  // Wait in wall time: tf2's own timeout sleeps in ROS time, which stands still while a stepped bag
+  // (orchard_bringup playback) waits for this very answer.
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(opt_.tf_timeout);
+  while (!tf_buffer_->canTransform(opt_.map_frame, header.frame_id, header.stamp) && ros::WallTime::now() < deadline)
+    ros::WallDuration(0.002).sleep();
   try {
-    ts = tf_buffer_->lookupTransform(opt_.map_frame, header.frame_id, header.stamp, ros::Duration(opt_.tf_timeout));
+    ts = tf_buffer_->lookupTransform(opt_.map_frame, header.frame_id, header.stamp);
   } catch (const tf2::LookupException& e) {
     NODELET_WARN_THROTTLE(5.0, "[pcp::lookup] no transform %s <- %s: %s", opt_.map_frame.c_str(),
                           header.frame_id.c_str(), e.what());

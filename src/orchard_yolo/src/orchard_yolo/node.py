@@ -152,8 +152,13 @@ class YoloDetectorNode:
             ids, pos, tframe = self.tree_ids, self.tree_pos, self.trees_frame
         if ids is None or not len(ids):
             return None, None, None
+        # Wait for the transform in wall time: tf2's own timeout sleeps in ROS time, which never
+        # advances while a stepped bag (playback) waits for this very answer.
+        deadline = time.monotonic() + self.tf_timeout
+        while not self.tf_buffer.can_transform(frame, tframe, stamp) and time.monotonic() < deadline:
+            time.sleep(0.002)
         try:
-            t = self.tf_buffer.lookup_transform(frame, tframe, stamp, rospy.Duration(self.tf_timeout))
+            t = self.tf_buffer.lookup_transform(frame, tframe, stamp)
         except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException) as exc:
             self._problem("tf", "no transform %s -> %s at the image stamp (%s): distance from depth instead"
                           % (tframe, frame, type(exc).__name__))
