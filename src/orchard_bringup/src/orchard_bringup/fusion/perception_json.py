@@ -6,12 +6,10 @@ the CPU behind the other penalised by the waiting); the fused detector's time is
 PCP and YOLO frames' times (it needs both). A method that did not run is ``{"ran": false,
 "reason": ...}``, never zeros. NaN is written as null (JSON has no NaN).
 """
-import json
 import math
-import os
 import platform
-import tempfile
 
+from .. import atomic_io
 from .height_table import height_table
 
 YOLO_MODELS = ("yolov3-tiny", "yolov3")
@@ -102,15 +100,8 @@ def build(session, source="live", yolo_info=None, examples=(), machine=None, rea
 
 
 def write_atomic(path, data):
-    """Writes JSON (or bytes) to path through a temporary file in the same folder and os.replace."""
-    folder = os.path.dirname(os.path.abspath(path))
-    os.makedirs(folder, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".tmp-", suffix=os.path.basename(path))
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data if isinstance(data, bytes) else (json.dumps(data, indent=1, allow_nan=False) + "\n").encode())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    """Writes bytes, or a document as strict JSON, to path atomically."""
+    if isinstance(data, bytes):
+        atomic_io.write_bytes(path, data)
+    else:
+        atomic_io.write_json(path, data)

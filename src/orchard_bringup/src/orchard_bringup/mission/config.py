@@ -6,7 +6,7 @@ OctoMap (sec. 4.4, MoveIt there, OMPL's RRTConnect here).
 """
 import math
 from dataclasses import dataclass, field, fields
-from typing import List, Tuple
+from typing import List
 
 PLANNERS = ("RRTConnect", "RRTstar", "InformedRRTstar", "BITstar")
 

@@ -32,7 +32,7 @@ import time
 from dataclasses import dataclass, field
 from typing import List
 
-from .geometry import Pose, TreeEstimate, facing_tree, order_tour, path_length, simplify_path
+from .geometry import Pose, TreeEstimate, facing_tree, order_tour, simplify_path
 from .planning import plan_with_retries
 from .record import FAILED, VISITED, MissionRecord, WaypointLog
 from .states import State, StateMachine

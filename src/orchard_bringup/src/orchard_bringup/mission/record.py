@@ -3,15 +3,14 @@
 Everything the executive learns goes through a MissionRecord; to_dict() is mission.json at any
 moment, so a mission stopped half-way still writes a readable, partial file.
 """
-import json
 import math
 import os
-import tempfile
 from dataclasses import dataclass, field
 from typing import List, Optional
 
 import numpy as np
 
+from .. import atomic_io
 from .geometry import Pose, decimate
 
 VISITED, SKIPPED, FAILED, PENDING = "visited", "skipped", "failed", "pending"
@@ -148,16 +147,5 @@ class MissionRecord:
 
 
 def write_json_atomic(path, data):
-    folder = os.path.dirname(os.path.abspath(path))
-    os.makedirs(folder, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".tmp_", suffix=os.path.basename(path))
-    try:
-        with os.fdopen(fd, "w") as f:
-            json.dump(data, f, indent=1, allow_nan=False)
-            f.write("\n")
-        os.chmod(tmp, 0o644)   # mkstemp's 0600 would hide it from other users
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    """Strict JSON (NaN refused), written atomically."""
+    atomic_io.write_json(path, data)

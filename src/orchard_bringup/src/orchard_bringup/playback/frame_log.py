@@ -7,7 +7,8 @@ noise of a re-run).
 import hashlib
 import json
 import os
-import tempfile
+
+from .. import atomic_io
 
 # Files of an earlier run that would look like this run's result if this run fails.
 RESULT_FILES = ("playback.json", "perception.json", "report.json", "report.md", "report.html",
@@ -45,16 +46,8 @@ class FrameLog:
 
 
 def write_json_atomic(path, doc):
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", dir=folder)
-    try:
-        with os.fdopen(fd, "w") as f:
-            json.dump(doc, f, indent=1, sort_keys=True)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    """JSON with sorted keys, written atomically (NaN kept: a detection's unmeasured height)."""
+    atomic_io.write_json(path, doc, sort_keys=True, allow_nan=True)
 
 
 def clear_stale_results(output):
