@@ -106,6 +106,11 @@
   <include file="$(find orchard_planner)/launch/planner.launch">
     <arg name="overlay" value="$(arg planner_overlay)"/>
   </include>
+  <!-- The scouting altitude is the tallest tree + 0.5 m (eq. 1's clearance): the planner's altitude
+       limit (4.0 m in its config) must stay above it with room for the drone, or the flight home
+       over the trees is refused in worlds with height_max above 3 m. A planner_overlay decides alone. -->
+  <param if="$(eval planner_overlay == '')" name="planner_node/altitude_max"
+         value="$(eval max(4.0, float(height_max) + 1.0))"/>
   <include file="$(find orchard_bringup)/launch/perception.launch" if="$(arg perception)">
     <arg name="output" value="$(arg output)"/>
     <arg name="source" value="live"/>
