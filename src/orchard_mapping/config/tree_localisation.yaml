@@ -43,6 +43,9 @@ collection:                    # data-collection waypoints (fig. 5): one per tre
   min_altitude: 0.5            # (float, m, [0, 100]) lowest camera altitude
   altitude: 0.0                # (float, m, <= 100) camera altitude; <= 0 = half of each tree's height
   default_row_spacing: 4.0     # (float, m, (0, 100]) lane width assumed when there is a single row
+  camera_mount_x: 0.1          # (float, m, [-1, 1]) camera_link ahead of base_link (orchard_sim camera.yaml
+                               #   mount_x): the poses are the drone's, the FoV and range the camera's
+  camera_mount_z: -0.05        # (float, m, [-1, 1]) camera_link above base_link (orchard_sim mount_z)
 lane_pass:                     # lane pass: every lane flown facing each row from both sides (maps the trunks)
   altitude: 1.0                # (float, m, (0, 100]) above lane vegetation (<= 0.5 m) plus the drone radius
   extension: 1.5               # (float, m, [0, 100]) beyond the outermost trees: turns clear of the crowns

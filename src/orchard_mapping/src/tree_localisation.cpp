@@ -173,6 +173,10 @@ std::string CollectionConfig::validate() const
     return rangeError("ground_z", ground_z, "finite numbers");
   if (!inOpenClosed(default_row_spacing, 0.0, 100.0))
     return rangeError("default_row_spacing", default_row_spacing, "(0, 100] m");
+  if (!inClosed(camera_mount_x, -1.0, 1.0))
+    return rangeError("camera_mount_x", camera_mount_x, "[-1, 1] m");
+  if (!inClosed(camera_mount_z, -1.0, 1.0))
+    return rangeError("camera_mount_z", camera_mount_z, "[-1, 1] m");
   return "";
 }
 
@@ -780,10 +784,12 @@ std::string collectionWaypoints(const Localisation& loc, const CollectionConfig&
       const double d_vertical = std::max(z, h - z) / std::tan(half_v);
       const double d_horizontal = 0.5 * w / std::tan(half_h) + 0.5 * w;
       const double d_need = std::max(d_vertical, d_horizontal);
-      const double d_safe = 0.5 * w + config.drone_radius + config.clearance;
+      // d is the camera's stand-off; the body (the collision sphere) is camera_mount_x behind it.
+      const double d_safe = 0.5 * w + config.drone_radius + config.clearance - config.camera_mount_x;
       double d_max = config.max_range - config.range_margin;
       if (has_opposite)
-        d_max = std::min(d_max, spacing - opposite_half_width - config.drone_radius - config.clearance);
+        d_max = std::min(d_max, spacing - opposite_half_width - config.drone_radius - config.clearance -
+                                    config.camera_mount_x);
       CollectionWaypoint wp;
       wp.tree_id = t.id;
       wp.row = t.row;
@@ -797,9 +803,9 @@ std::string collectionWaypoints(const Localisation& loc, const CollectionConfig&
       wp.stand_off = d;
       // Across unit vector (-sin a, cos a); the pose is on the pass side, facing the tree.
       const double ux = -sa * pass.side, uy = ca * pass.side;
-      wp.pose.x = t.x + ux * d;
-      wp.pose.y = t.y + uy * d;
-      wp.pose.z = config.ground_z + z;
+      wp.pose.x = t.x + ux * (d + config.camera_mount_x);
+      wp.pose.y = t.y + uy * (d + config.camera_mount_x);
+      wp.pose.z = config.ground_z + z - config.camera_mount_z;
       wp.pose.yaw = std::atan2(-uy, -ux);
       out->push_back(wp);
     }

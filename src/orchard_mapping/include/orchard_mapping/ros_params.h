@@ -73,6 +73,8 @@ inline CollectionConfig readCollectionConfig(const ros::NodeHandle& nh)
   detail::read(nh, "min_altitude", &c.min_altitude);
   detail::read(nh, "altitude", &c.altitude);
   detail::read(nh, "default_row_spacing", &c.default_row_spacing);
+  detail::read(nh, "camera_mount_x", &c.camera_mount_x);
+  detail::read(nh, "camera_mount_z", &c.camera_mount_z);
   return c;
 }
 

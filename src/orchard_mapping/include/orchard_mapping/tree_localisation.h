@@ -122,17 +122,22 @@ struct CollectionConfig
   double altitude = 0.0;         ///< m above ground_z; <= 0: half of each tree's height (centres it)
   double ground_z = 0.0;         ///< m
   double default_row_spacing = 4.0;  ///< m, (0, 100]: lane width assumed with a single row
+  /// Where the camera sits on the drone: the pose placed is the drone's (base_link, what
+  /// /drone/fly_to flies), with the camera (camera_link) camera_mount_x ahead of it and
+  /// camera_mount_z above it; the FoV and range hold for the camera, the clearances for the body.
+  double camera_mount_x = 0.0;   ///< m, [-1, 1]
+  double camera_mount_z = 0.0;   ///< m, [-1, 1]
 
   std::string validate() const;
 };
 
 struct CollectionWaypoint
 {
-  Pose4 pose;
+  Pose4 pose;               ///< the drone's (base_link) pose; the camera is mounted on it
   std::uint32_t tree_id = 0;
   int row = -1;
   int side = 1;             ///< +1: viewed from the lane at larger across, -1: smaller
-  double stand_off = 0.0;   ///< horizontal distance to the tree centre (m)
+  double stand_off = 0.0;   ///< horizontal distance from the camera to the tree centre (m)
   bool fits = true;         ///< whole tree inside the FoV with its axis inside the range
 };
 

@@ -362,6 +362,36 @@ TEST(Waypoints, CollectionPosesFaceTheirTreesLaneByLane)
   EXPECT_NE(collectionWaypoints(loc, bad, &wps).find("vfov_deg"), std::string::npos);
 }
 
+// The poses are the drone's (base_link); the camera, mounted ahead of and below it, is where the
+// FoV and range were computed for, and the body keeps the clearances.
+TEST(Waypoints, CollectionPosesAreTheDronesWithTheCameraMounted)
+{
+  const auto truth = orchard(3, 5, 4.0, 1.5, 0.0, {}, 5);
+  Localisation loc;
+  ASSERT_EQ(localiseTrees(scene(truth, false), kRes, LocalisationConfig(), &loc), "");
+  CollectionConfig bare, mounted;
+  mounted.camera_mount_x = 0.1;
+  mounted.camera_mount_z = -0.05;
+  std::vector<CollectionWaypoint> a, b;
+  ASSERT_EQ(collectionWaypoints(loc, bare, &a), "");
+  ASSERT_EQ(collectionWaypoints(loc, mounted, &b), "");
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < b.size(); ++i)
+  {
+    const MapTree& t = loc.trees[b[i].tree_id];
+    const double cx = b[i].pose.x + 0.1 * std::cos(b[i].pose.yaw), cy = b[i].pose.y + 0.1 * std::sin(b[i].pose.yaw);
+    EXPECT_NEAR(std::hypot(cx - t.x, cy - t.y), b[i].stand_off, 1e-9);       // the camera's stand-off
+    EXPECT_NEAR(b[i].pose.z - 0.05, std::max(0.5 * t.height, mounted.min_altitude), 1e-9);  // camera height
+    EXPECT_NEAR(std::hypot(b[i].pose.x - t.x, b[i].pose.y - t.y), b[i].stand_off + 0.1, 1e-9);
+    EXPECT_GE(b[i].stand_off + 0.1, 0.5 * t.crown_width + mounted.drone_radius + mounted.clearance - 1e-9);
+    if (b[i].fits && a[i].fits)
+      EXPECT_NEAR(b[i].stand_off, a[i].stand_off, 1e-9);  // the view needs the same camera stand-off
+  }
+  CollectionConfig bad;
+  bad.camera_mount_x = 2.0;
+  EXPECT_NE(collectionWaypoints(loc, bad, &b).find("camera_mount_x"), std::string::npos);
+}
+
 TEST(Waypoints, LanePassFliesEveryLaneFacingEachRowFromBothSides)
 {
   const auto truth = orchard(3, 5, 4.0, 1.5, 30.0, {}, 6);
