@@ -38,3 +38,5 @@ height:                     # orchard_yolo.height.HeightConfig (sec. 8.1: height
   require_full_box: true    # (bool) NaN height (width) for a box touching the top / bottom (left / right) border
   border_px: 2.0            # (float, px) distance to the border that counts as touching
   map_match_margin: 0.1     # (float, fraction of the box width) a mapped stem may project this far outside the box
+  map_match_depth_band: 1.0 # (float, m, >= 0) only stems this close to the nearest one in the box column match:
+                            #   the visible row (rows behind, seen through the lane, project into the same column)

@@ -41,6 +41,8 @@ class HeightConfig:
     require_full_box: bool = True    # NaN height for a box touching the top / bottom image border
     border_px: float = 2.0           # px: "touching" the border
     map_match_margin: float = 0.1    # fraction of the box width a mapped stem may lie outside the box
+    map_match_depth_band: float = 1.0  # m: only stems this close to the nearest one in the box column
+    #                                  (the visible row; rows behind project into the same column)
 
     def validate(self):
         if not 0 <= self.stem_x_min < self.stem_x_max <= 1 or not 0 <= self.stem_y_min < self.stem_y_max <= 1:
@@ -51,8 +53,8 @@ class HeightConfig:
             raise HeightConfigError("min_depth_pixels = %r: must be >= 1" % self.min_depth_pixels)
         if not 0 <= self.depth_min < self.depth_max:
             raise HeightConfigError("depth_min < depth_max needed (%r, %r)" % (self.depth_min, self.depth_max))
-        if self.border_px < 0 or self.map_match_margin < 0:
-            raise HeightConfigError("border_px and map_match_margin must be >= 0")
+        if self.border_px < 0 or self.map_match_margin < 0 or self.map_match_depth_band < 0:
+            raise HeightConfigError("border_px, map_match_margin and map_match_depth_band must be >= 0")
         return self
 
     @classmethod
@@ -134,9 +136,11 @@ def scale_depth_to_image(depth_m, width, height):
     return cv2.resize(depth_m, (width, height), interpolation=cv2.INTER_NEAREST)
 
 
-def match_mapped_tree(box, intr, T_camera_map, tree_ids, tree_positions, margin):
+def match_mapped_tree(box, intr, T_camera_map, tree_ids, tree_positions, margin, depth_band=1.0):
     """(tree id, depth along the optical axis) of the mapped tree whose stem projects into the box
-    column, nearest to the box centre; (-1, NaN) when none does.
+    column, nearest to the box centre among the stems of the nearest row in that column (within
+    depth_band m of the nearest stem: the trees of rows behind, seen through the lane, project into
+    the same column but are hidden by the box's tree); (-1, NaN) when none does.
 
     T_camera_map: 4x4 transform of map points into the camera optical frame; tree_positions (N, 3)
     stem positions in the map frame."""
@@ -158,6 +162,7 @@ def match_mapped_tree(box, intr, T_camera_map, tree_ids, tree_positions, margin)
         return -1, NAN
     centre = 0.5 * (x1 + x2)
     cand = np.nonzero(inside)[0]
+    cand = cand[z[cand] <= z[cand].min() + depth_band]
     k = cand[np.argmin(np.abs(u[cand] - centre) + 1e-6 * z[cand])]
     return int(tree_ids[k]), float(z[k])
 
@@ -174,7 +179,8 @@ def box_heights(box, intr, cfg, depth_m=None, T_camera_map=None, tree_ids=None, 
     d_depth = stem_depth(depth_m, box, cfg)
     tid, d_map = -1, NAN
     if intr is not None:
-        tid, d_map = match_mapped_tree(box, intr, T_camera_map, tree_ids, tree_positions, cfg.map_match_margin)
+        tid, d_map = match_mapped_tree(box, intr, T_camera_map, tree_ids, tree_positions, cfg.map_match_margin,
+                                       cfg.map_match_depth_band)
     if math.isfinite(d_map):
         d_paper, source = d_map, "map"
     elif math.isfinite(d_depth):

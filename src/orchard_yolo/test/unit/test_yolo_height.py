@@ -46,6 +46,17 @@ def test_mapped_tree_matching():
     assert match_mapped_tree((0, 0, 50, 50), INTR, T_CAM_MAP, ids, trees, 0.1)[0] == -1
 
 
+def test_a_tree_of_a_row_behind_in_the_same_column_is_not_matched():
+    """Through the lane the trees of the rows behind project into the box's column; the box shows
+    the nearest row's tree, even when a stem behind projects nearer the box centre."""
+    ids = np.array([7, 8])
+    trees = np.array([[2.3, 0.2, 0.0], [10.3, 0.0, 0.0]])   # 7 at 2.3 m, 0.2 m left; 8 two rows behind
+    tid, z = match_mapped_tree((250, 10, 390, 470), INTR, T_CAM_MAP, ids, trees, 0.1)
+    assert (tid, z) == (7, pytest.approx(2.3))
+    tid, z = match_mapped_tree((250, 10, 390, 470), INTR, T_CAM_MAP, ids, trees, 0.1, depth_band=100.0)
+    assert tid == 8       # without the band, the stem nearest the box centre would win
+
+
 def test_box_heights_map_then_depth_fallback():
     cfg = HeightConfig()
     ids, trees = np.array([7]), np.array([[3.0, 0.0, 0.0]])
