@@ -13,15 +13,16 @@ counting as a match. Then:
   estimated up to its sign).
 """
 import csv
+import io
 import json
 import math
-import os
-import tempfile
 from dataclasses import dataclass, field
 from typing import List, Optional
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
+
+from orchard_sim import atomic_io
 
 
 @dataclass
@@ -126,17 +127,10 @@ def meets_paper(result, max_deviation=0.05):
 
 # --- files ------------------------------------------------------------------------------------
 def _atomic_write(path, write):
-    folder = os.path.dirname(os.path.abspath(path))
-    os.makedirs(folder, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".tmp_", suffix=os.path.basename(path))
-    try:
-        with os.fdopen(fd, "w", newline="") as f:
-            write(f)
-        os.chmod(tmp, 0o644)  # mkstemp's 0600 would hide the results from other users
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
+    """Text written by write(file) lands in path atomically (orchard_sim.atomic_io)."""
+    text = io.StringIO(newline="")
+    write(text)
+    atomic_io.write_text(path, text.getvalue())
 
 
 TREES_CSV_COLUMNS = ["id", "row", "x", "y", "height", "crown_width", "truth_id", "truth_row", "truth_x",

@@ -49,12 +49,12 @@ import json
 import math
 import os
 import shutil
-import tempfile
 from dataclasses import asdict, dataclass, field
 
 import cv2
 import numpy as np
 
+from . import atomic_io
 from .camera_model import D435I_FOV_DEG, CameraConfig, Intrinsics, T_map_optical, invert
 from .depth_noise import apply_depth_noise, colorize_cloud, depth_to_cloud, to_depth_image_mm
 from .frame_truth import TreeVertexIndex, tree_boxes, yolo_label
@@ -531,19 +531,8 @@ def _intr_dict(intr):
 
 # --- writing --------------------------------------------------------------------------------------
 def atomic_write(path, data):
-    """Write bytes or str to ``path`` through a temporary file in the same folder and os.replace."""
-    folder = os.path.dirname(os.path.abspath(path))
-    os.makedirs(folder, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", suffix=".tmp", dir=folder)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data.encode() if isinstance(data, str) else data)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    """Write bytes or str to ``path`` atomically (atomic_io); returns path."""
+    atomic_io.write_bytes(path, data.encode() if isinstance(data, str) else data)
     return path
 
 

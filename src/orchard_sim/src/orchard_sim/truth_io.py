@@ -5,10 +5,10 @@ never sees a half-written truth file. Lengths in metres, map frame.
 """
 import dataclasses
 import json
-import os
-import tempfile
 
 import numpy as np
+
+from . import atomic_io
 
 FORMAT_VERSION = 1
 
@@ -56,25 +56,11 @@ def truth_to_dict(world):
 def write_truth(world, path):
     """Write the truth of `world` to `path` (JSON, or YAML for .yaml/.yml) atomically; returns path."""
     data = truth_to_dict(world)
-    folder = os.path.dirname(os.path.abspath(path))
-    os.makedirs(folder, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", suffix=".tmp", dir=folder)
-    try:
-        with os.fdopen(fd, "w") as f:
-            if _is_yaml(path):
-                import yaml
-                yaml.safe_dump(data, f, sort_keys=False, default_flow_style=None)
-            else:
-                json.dump(data, f, indent=1)
-                f.write("\n")
-            f.flush()
-            os.fsync(f.fileno())
-        os.chmod(tmp, 0o644)   # mkstemp makes 0600; a truth file is for every reader
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    if _is_yaml(path):
+        import yaml
+        atomic_io.write_text(path, yaml.safe_dump(data, sort_keys=False, default_flow_style=None))
+    else:
+        atomic_io.write_json(path, data, allow_nan=True)
     return path
 
 

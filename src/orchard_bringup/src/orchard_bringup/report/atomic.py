@@ -2,7 +2,7 @@
 report.json last."""
 import os
 
-from ..atomic_io import write_bytes as atomic_write_bytes, write_text as atomic_write_text  # noqa: F401
+from orchard_sim.atomic_io import write_bytes as atomic_write_bytes, write_text as atomic_write_text  # noqa: F401
 
 
 def commit(output_dir, files):

@@ -1,7 +1,7 @@
-"""Files that are never left half-written, for every output of this package (mission.json,
-perception.json, playback.json, the report): each is written to a temp file in its own folder,
-then renamed over the target with os.replace (atomic on POSIX), so a reader sees the old file or
-the new one, never a mix."""
+"""Files that are never left half-written, for every output of the workspace (the simulator's
+truth and datasets, orchard_mapping's localisation, the mission's records and report): each is
+written to a temp file in its own folder, then renamed over the target with os.replace (atomic on
+POSIX), so a reader sees the old file or the new one, never a mix. ROS-free."""
 import json
 import os
 import tempfile
