@@ -244,7 +244,7 @@ __attribute__((target_clones("avx2", "default"))) void squaredDistances(const fl
   }
 }
 
-__attribute__((target_clones("avx2", "default"))) int countBelow(const float* d, int n, float t) {
+__attribute__((target_clones("avx512f", "avx2", "default"))) int countBelow(const float* d, int n, float t) {
   int c = 0;
   for (int j = 0; j < n; ++j) c += d[j] <= t ? 1 : 0;
   return c;
@@ -319,6 +319,43 @@ double sumSqrt(const float* d, int n) {
   return s;
 }
 
+const bool kHaveAvx512 = __builtin_cpu_supports("avx512f");
+
+// The largest of d[0..n) (n >= 1), and the first index of a value in d[0..n) (present): exact
+// either way, vectorized because the scalar loops are latency-bound chains.
+__attribute__((target("avx512f"))) float maxOfAvx512(const float* d, int n) {
+  __m512 best = _mm512_set1_ps(-std::numeric_limits<float>::infinity());
+  for (int j = 0; j < n; j += 16) {
+    const __mmask16 live = n - j >= 16 ? static_cast<__mmask16>(0xFFFF) : static_cast<__mmask16>((1u << (n - j)) - 1u);
+    best = _mm512_mask_max_ps(best, live, best, _mm512_maskz_loadu_ps(live, d + j));
+  }
+  return _mm512_reduce_max_ps(best);
+}
+
+__attribute__((target("avx512f"))) int firstIndexOfAvx512(const float* d, int n, float value) {
+  const __m512 v = _mm512_set1_ps(value);
+  for (int j = 0; j < n; j += 16) {
+    const __mmask16 live = n - j >= 16 ? static_cast<__mmask16>(0xFFFF) : static_cast<__mmask16>((1u << (n - j)) - 1u);
+    const unsigned hit = _mm512_mask_cmp_ps_mask(live, _mm512_maskz_loadu_ps(live, d + j), v, _CMP_EQ_OQ);
+    if (hit) return j + __builtin_ctz(hit);
+  }
+  return 0;
+}
+
+float maxOf(const float* d, int n) {
+  if (kHaveAvx512) return maxOfAvx512(d, n);
+  float best = d[0];
+  for (int j = 1; j < n; ++j) best = std::max(best, d[j]);
+  return best;
+}
+
+int firstIndexOf(const float* d, int n, float value) {
+  if (kHaveAvx512) return firstIndexOfAvx512(d, n, value);
+  for (int j = 0; j < n; ++j)
+    if (d[j] == value) return j;
+  return 0;
+}
+
 // The `want` smallest of d[0..n) (n >= want) moved to buf[0..want); returns the largest of them.
 // A threshold t is searched first (vectorized counts, starting from `guess`, the previous query's
 // answer) so that only a few values above the want-th remain to be dropped one by one.
@@ -362,19 +399,14 @@ float selectSmallestIn(const float* d, int n, int want, float& guess, std::vecto
     guess = buf[want - 1];
     return buf[want - 1];
   }
-  while (m > want) {  // drop the largest, a few times
-    int arg = 0;
-    for (int j = 1; j < m; ++j)
-      if (buf[j] > buf[arg]) arg = j;
+  while (m > want) {  // drop the largest (its first occurrence), a few times
+    const int arg = firstIndexOf(buf.data(), m, maxOf(buf.data(), m));
     buf[arg] = buf[--m];
   }
-  float kth = buf[0];
-  for (int j = 1; j < want; ++j) kth = std::max(kth, buf[j]);
+  const float kth = maxOf(buf.data(), want);
   guess = kth;
   return kth;
 }
-
-const bool kHaveAvx512 = __builtin_cpu_supports("avx512f");
 
 // Squared distances from q to n candidates (SoA) that are <= t, packed to out (n + 16 floats);
 // returns how many. AVX-512: one pass, compress-stored 16 at a time.
@@ -896,12 +928,48 @@ double solveC0(const double* a, const double* b) {
   return y[5] * inv_diag[5];
 }
 
+// solveC0 for 8 systems at once (system l in lane l: a[8 t + l], b[8 t + l]), with the same
+// operations in the same order (no fused multiply-add), so the same c0s to the bit.
+__attribute__((target("avx512f"))) void solveC0x8(const double* a, const double* b, double* c0) {
+  static constexpr int kOld[6] = {1, 2, 3, 4, 5, 0};  // new index -> PCL's basis index
+  // Index of (r, q) in the upper triangle, row by row.
+  auto upper = [](int r, int q) { return r <= q ? 6 * r - r * (r - 1) / 2 + (q - r) : 6 * q - q * (q - 1) / 2 + (r - q); };
+  const __m512d zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0);
+  __m512d L[6][6], inv_diag[6], y[6];
+  __mmask8 not_definite = 0;
+  for (int j = 0; j < 6; ++j) {
+    __m512d d = _mm512_loadu_pd(a + 8 * upper(kOld[j], kOld[j]));
+    for (int k2 = 0; k2 < j; ++k2) d = _mm512_sub_pd(d, _mm512_mul_pd(L[j][k2], L[j][k2]));
+    not_definite |= static_cast<__mmask8>(~_mm512_cmp_pd_mask(d, zero, _CMP_GT_OQ));
+    inv_diag[j] = _mm512_div_pd(one, _mm512_sqrt_pd(d));
+    for (int i = j + 1; i < 6; ++i) {
+      __m512d v = _mm512_loadu_pd(a + 8 * upper(kOld[i], kOld[j]));
+      for (int k2 = 0; k2 < j; ++k2) v = _mm512_sub_pd(v, _mm512_mul_pd(L[i][k2], L[j][k2]));
+      L[i][j] = _mm512_mul_pd(v, inv_diag[j]);
+    }
+    __m512d v = _mm512_loadu_pd(b + 8 * kOld[j]);
+    for (int k2 = 0; k2 < j; ++k2) v = _mm512_sub_pd(v, _mm512_mul_pd(L[j][k2], y[k2]));
+    y[j] = _mm512_mul_pd(v, inv_diag[j]);
+  }
+  const __m512d nan = _mm512_set1_pd(std::numeric_limits<double>::quiet_NaN());
+  _mm512_storeu_pd(c0, _mm512_mask_mov_pd(_mm512_mul_pd(y[5], inv_diag[5]), not_definite, nan));
+}
+
 // pcl::MovingLeastSquares' projection of one point (MLSResult::computeMLSSurface +
 // projectQueryPoint, SIMPLE): plane of the unweighted centroid and covariance of the k
 // neighbours (coordinates relative to the query, which is among them), the query projected on
 // it; for order 2, plus c0 of the Gaussian-weighted (exp(-d^2 / r^2)) quadratic fit of the
-// heights over that plane. Returns the projected point relative to the query.
-Eigen::Vector3d mlsProject(const float* dx, const float* dy, const float* dz, int k, int order, double r2) {
+// heights over that plane. Coordinates relative to the query; the fit's system is solved by the
+// caller (FitBatch), many at once.
+struct MlsPlane {
+  Eigen::Vector3d mean;    // the query projected on the plane
+  Eigen::Vector3d normal;  // the plane's unit normal
+  bool fit = false;        // the quadratic fit's sums (qs) are to be solved: c0 along the normal
+  QuadSums qs;
+};
+
+void mlsPlane(const float* dx, const float* dy, const float* dz, int k, int order, double r2, MlsPlane& out) {
+  out.fit = false;
   double m[9] = {0};
   if (kHaveAvx512F && kHaveAvx2Fma)
     rawMomentsAvx512(dx, dy, dz, k, m);
@@ -915,31 +983,80 @@ Eigen::Vector3d mlsProject(const float* dx, const float* dy, const float* dz, in
   cov -= c * c.transpose();
   // The smallest eigenvector as PCL's MLS computes it (pcl::eigen33).
   double lambda = 0.0;
-  Eigen::Vector3d n;
+  Eigen::Vector3d& n = out.normal;
   pcl::eigen33(cov, lambda, n);
-  if (!n.allFinite()) return Eigen::Vector3d::Zero();  // PCL keeps the input point
+  if (!n.allFinite()) {  // PCL keeps the input point
+    out.mean = Eigen::Vector3d::Zero();
+    return;
+  }
   // The query (origin) projected on the plane through c.
-  const Eigen::Vector3d mean = c.dot(n) * n;
-  if (order < 2 || k < 6) return mean;
+  out.mean = c.dot(n) * n;
+  if (order < 2 || k < 6) return;
   // u, v scaled by 1 / r for a well-conditioned fit in float; c0 (the value at the origin) does
   // not depend on the scale nor on the rotation of (u, v) in the plane.
+  const Eigen::Vector3d& mean = out.mean;
   const double inv_r = 1.0 / std::sqrt(r2);
   const Eigen::Vector3d v_axis = n.unitOrthogonal() * inv_r, u_axis = n.cross(n.unitOrthogonal()) * inv_r;
   const float frame[12] = {static_cast<float>(u_axis.x()), static_cast<float>(u_axis.y()), static_cast<float>(u_axis.z()),
                            static_cast<float>(v_axis.x()), static_cast<float>(v_axis.y()), static_cast<float>(v_axis.z()),
                            static_cast<float>(n.x()),      static_cast<float>(n.y()),      static_cast<float>(n.z()),
                            static_cast<float>(mean.x()),   static_cast<float>(mean.y()),   static_cast<float>(mean.z())};
-  QuadSums qs;
+  out.qs = QuadSums();
   if (kHaveAvx512F && kHaveAvx2Fma)
-    quadSumsAvx512(dx, dy, dz, k, frame, static_cast<float>(r2), qs);
+    quadSumsAvx512(dx, dy, dz, k, frame, static_cast<float>(r2), out.qs);
   else if (kHaveAvx2Fma)
-    quadSumsAvx2(dx, dy, dz, k, frame, static_cast<float>(r2), qs);
+    quadSumsAvx2(dx, dy, dz, k, frame, static_cast<float>(r2), out.qs);
   else
-    quadSumsScalar(dx, dy, dz, k, frame, static_cast<float>(r2), qs);
-  const double c0 = solveC0(qs.a, qs.b);
-  if (!std::isfinite(c0)) return mean;
-  return mean + c0 * n;
+    quadSumsScalar(dx, dy, dz, k, frame, static_cast<float>(r2), out.qs);
+  out.fit = true;
 }
+
+// The quadratic fits of up to 8 queries, solved together (solveC0x8): the scalar solve is a
+// chain of dependent square roots and divisions, 8 lanes run 8 chains in the time of one.
+class FitBatch {
+ public:
+  static constexpr int kLanes = 8;
+  bool full() const { return size_ == kLanes; }
+  bool empty() const { return size_ == 0; }
+  void add(const MlsPlane& plane, int index) {
+    for (int t = 0; t < 21; ++t) a_[t * kLanes + size_] = plane.qs.a[t];
+    for (int t = 0; t < 6; ++t) b_[t * kLanes + size_] = plane.qs.b[t];
+    mean_[size_] = plane.mean;
+    normal_[size_] = plane.normal;
+    index_[size_] = index;
+    ++size_;
+  }
+  // Solves the batch; emit(index, offset) gets each query's projection relative to the query.
+  template <typename Emit>
+  void solve(Emit emit) {
+    double c0[kLanes];
+    if (kHaveAvx512F) {
+      for (int l = size_; l < kLanes; ++l) copyLane(0, l);  // unused lanes: a copy of a real system
+      solveC0x8(a_, b_, c0);
+    } else {
+      for (int l = 0; l < size_; ++l) {
+        double a[21], b[6];
+        for (int t = 0; t < 21; ++t) a[t] = a_[t * kLanes + l];
+        for (int t = 0; t < 6; ++t) b[t] = b_[t * kLanes + l];
+        c0[l] = solveC0(a, b);
+      }
+    }
+    for (int l = 0; l < size_; ++l)
+      emit(index_[l], std::isfinite(c0[l]) ? Eigen::Vector3d(mean_[l] + c0[l] * normal_[l]) : mean_[l]);
+    size_ = 0;
+  }
+
+ private:
+  void copyLane(int from, int to) {
+    for (int t = 0; t < 21; ++t) a_[t * kLanes + to] = a_[t * kLanes + from];
+    for (int t = 0; t < 6; ++t) b_[t * kLanes + to] = b_[t * kLanes + from];
+  }
+  double a_[21 * kLanes];
+  double b_[6 * kLanes];
+  Eigen::Vector3d mean_[kLanes], normal_[kLanes];
+  int index_[kLanes];
+  int size_ = 0;
+};
 
 }  // namespace
 
@@ -965,6 +1082,14 @@ void mlsGrid(const Cloud& in, double radius, int order, Cloud& out) {
   std::vector<float> cx, cy, cz, nx, ny, nz;
   std::vector<Point> projected(n);
   std::vector<char> keep(n, 0);
+  // Projection d of point idx (relative to it) -> projected[idx].
+  auto emit = [&](int idx, const Eigen::Vector3d& d) {
+    const auto& p = in[idx];
+    projected[idx] = Point(static_cast<float>(p.x + d.x()), static_cast<float>(p.y + d.y()), static_cast<float>(p.z + d.z()));
+    keep[idx] = 1;
+  };
+  MlsPlane plane;
+  FitBatch fits;
   for (std::size_t ci = 0; ci < grid.cells(); ++ci) {
     const Eigen::Vector3i home = grid.cellCoord(static_cast<int>(ci));
     cx.clear();
@@ -987,11 +1112,16 @@ void mlsGrid(const Cloud& in, double radius, int order, Cloud& out) {
       const int k = neighboursWithin(cx.data(), cy.data(), cz.data(), m, qx, qy, qz, r2, nx.data(), ny.data(), nz.data());
       const int idx = grid.point(slot);
       if (k < 3) continue;  // PCL drops a point with fewer than 3 neighbours
-      const Eigen::Vector3d d = mlsProject(nx.data(), ny.data(), nz.data(), k, order, radius * radius);
-      projected[idx] = Point(static_cast<float>(qx + d.x()), static_cast<float>(qy + d.y()), static_cast<float>(qz + d.z()));
-      keep[idx] = 1;
+      mlsPlane(nx.data(), ny.data(), nz.data(), k, order, radius * radius, plane);
+      if (plane.fit) {
+        fits.add(plane, idx);
+        if (fits.full()) fits.solve(emit);
+      } else {
+        emit(idx, plane.mean);
+      }
     }
   }
+  if (!fits.empty()) fits.solve(emit);
   out.reserve(n);
   for (std::size_t i = 0; i < n; ++i)
     if (keep[i]) out.push_back(projected[i]);
