@@ -83,5 +83,6 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_pcp_ros test/gtest/main.cpp test/gtest/test_conversions.cpp test/gtest/test_fuzz.cpp)
   target_link_libraries(test_pcp_ros orchard_pcp_ros orchard_pcp ${catkin_LIBRARIES})
   target_compile_definitions(test_pcp_core PRIVATE ORCHARD_PCP_CONFIG="${PROJECT_SOURCE_DIR}/config/pcp.yaml"
-    ORCHARD_PCP_FAST_CONFIG="${PROJECT_SOURCE_DIR}/config/pcp_fast.yaml")
+    ORCHARD_PCP_FAST_CONFIG="${PROJECT_SOURCE_DIR}/config/pcp_fast.yaml"
+    ORCHARD_PCP_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 endif()

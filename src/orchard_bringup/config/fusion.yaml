@@ -37,7 +37,7 @@ evaluation:                        # the paper's section 8 against /sim/ground_t
                                    #   tree" (orchard_pcp/evaluate.py: 70 % of the rows)
   roi_half_angle_x_deg: 25.0       # (float, deg, (0, 89]) orchard_pcp's ROI (roi/half_angle_x_deg): full trees outside
                                    #   the PCP input are no FN (sec. 6 "ROI around the centre")
-  roi_half_angle_y_deg: 26.0       # (float, deg, (0, 89]) orchard_pcp roi/half_angle_y_deg
+  roi_half_angle_y_deg: 29.0       # (float, deg, (0, 89]) orchard_pcp roi/half_angle_y_deg
                                    #   PCP/fused full tree (depth rule): the true tree's base, top, crown sides and
                                    #   near side, in the cloud's optical frame at its stamp, lie inside this frustum
   roi_z_min: 0.2                   # (float, m, [0, 50]) ... with the near side beyond this (orchard_pcp roi/z_min)

@@ -40,5 +40,6 @@ mapping_points: /playback/mapping/points   # (str) topic the mapper reads the ba
                              #   own, so that the perception pass does not insert them again)
 verify: true                 # (bool) read every message once before playing: a truncated bag fails up front
 report: true                 # (bool) call orchard_bringup.report.write_report(output) at the end
+season: leafy                # (str, leafy|leafless) trees in the bag: orchard_pcp config/pcp_SEASON.yaml (perception.launch)
 yolo_model: ""               # (str) "" = perception.launch's default (yolov3-tiny) | yolov3-tiny | yolov3
 yolo_weights: ""             # (str) "" = orchard_yolo's weights for yolo_model

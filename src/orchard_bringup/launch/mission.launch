@@ -38,8 +38,8 @@
   <!-- Data-collection waypoints (orchard_mapping tree_localisation collection/*): the view a whole
        tree must fit is PCP's ROI, not the depth camera's 87x58 deg FoV, or every cluster touches the
        ROI boundary and is rejected as partial (sec. 6, 5 cm margin). The FoV args are twice
-       orchard_pcp config/pcp.yaml's roi/half_angle_x_deg (25) and roi/half_angle_y_deg (26), both
-       inside the D435i's depth FoV; keep them equal when changing the ROI. collection_fov_margin
+       orchard_pcp config/pcp.yaml's roi/half_angle_x_deg (25) and roi/half_angle_y_deg (29), inside
+       and equal to the D435i's depth FoV; keep them equal when changing the ROI. collection_fov_margin
        keeps the tree 3 deg inside: 1.0-1.4 deg is the 5 cm boundary margin at 2-2.8 m, the rest
        the near side of the crown top and the lower branches, nearer than the apex and the stem
        base on the tree axis that the placement aims at (on the default mission's clouds, clusters
@@ -50,7 +50,7 @@
        opposite row's crowns): trees too tall for the ROI there are flown at the largest feasible
        stand-off (the waypoint's fits = false). -->
   <arg name="collection_hfov" default="50.0" doc="deg, horizontal view a whole tree must fit (2 x pcp roi/half_angle_x_deg)"/>
-  <arg name="collection_vfov" default="52.0" doc="deg, vertical view a whole tree must fit (2 x pcp roi/half_angle_y_deg)"/>
+  <arg name="collection_vfov" default="58.0" doc="deg, vertical view a whole tree must fit (2 x pcp roi/half_angle_y_deg)"/>
   <arg name="collection_fov_margin" default="3.0" doc="deg, the tree kept this far inside that view (PCP's 5 cm ROI margin + crown)"/>
   <arg name="collection_max_range" default="3.0" doc="m, depth range the tree axis stays within (simulated D435i depth_max)"/>
   <arg name="inject_plan_failure" default="[]" doc="fault test: tour indices whose plan attempts are made to fail"/>
@@ -114,6 +114,7 @@
   <include file="$(find orchard_bringup)/launch/perception.launch" if="$(arg perception)">
     <arg name="output" value="$(arg output)"/>
     <arg name="source" value="live"/>
+    <arg name="season" value="$(arg season)"/>
   </include>
 
   <node pkg="orchard_bringup" type="mission" name="mission" output="screen" required="$(arg required)">

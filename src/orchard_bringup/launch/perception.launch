@@ -7,7 +7,9 @@
   <arg name="camera" default="camera" doc="realsense-ros namespace of the colour and depth topics"/>
   <arg name="pcp_input" default="cloud" doc="cloud: /camera/depth/color/points; depth: depth image + camera_info"/>
   <arg name="pcp_fast" default="true" doc="orchard_pcp's fast configuration (same detections as the paper's order)"/>
-  <arg name="pcp_overlay" default="" doc="YAML overriding some orchard_pcp parameters"/>
+  <arg name="season" default="leafy" doc="leafy | leafless: picks orchard_pcp's orchard configuration (config/pcp_SEASON.yaml)"/>
+  <arg name="pcp_overlay" default="$(find orchard_pcp)/config/pcp_$(arg season).yaml"
+       doc="YAML overriding some orchard_pcp parameters (default: the season's orchard configuration; empty: the paper's)"/>
   <arg name="yolo_model" default="yolov3-tiny" doc="yolov3-tiny | yolov3"/>
   <arg name="yolo_weights" default="" doc="empty: the package's trained weights for yolo_model"/>
   <arg name="yolo_runtime" default="onnxruntime" doc="onnxruntime | onnxruntime-int8 | torch"/>

@@ -16,6 +16,7 @@
   <arg name="step" default="true" doc="true: deterministic stepping; false: rosbag play -r rate"/>
   <arg name="rate" default="0.2" doc="rosbag play rate when step is false"/>
   <arg name="mapping" default="auto" doc="auto | true | false: the mapper (needs a point cloud and tf)"/>
+  <arg name="season" default="leafy" doc="leafy | leafless: orchard_pcp's orchard configuration for the trees in the bag"/>
   <arg name="yolo_model" default="" doc="'' = perception.launch's default | yolov3-tiny | yolov3"/>
   <arg name="yolo_weights" default="" doc="'' = orchard_yolo's weights for yolo_model"/>
   <!-- bag topic names when they differ from realsense-ros' ('' = the realsense-ros name) -->
@@ -41,6 +42,7 @@
     <param name="step" value="$(arg step)"/>
     <param name="rate" value="$(arg rate)" type="double"/>
     <param name="mapping" value="$(arg mapping)"/>
+    <param name="season" value="$(arg season)" type="str"/>
     <param name="yolo_model" value="$(arg yolo_model)" type="str"/>
     <param name="yolo_weights" value="$(arg yolo_weights)" type="str"/>
     <param name="topics/color" value="$(arg color_topic)" type="str"/>

@@ -14,7 +14,8 @@ voxel:
 roi:
   shape: frustum              # (frustum|box) region of interest around the image centre - sec. 6
   half_angle_x_deg: 25.0      # (double, deg, (0, 89]) frustum: left/right of the optical axis - sec. 6
-  half_angle_y_deg: 26.0      # (double, deg, (0, 89]) frustum: above/below the axis, inside the D435i's +-29 deg - sec. 6
+  half_angle_y_deg: 29.0      # (double, deg, (0, 89]) frustum: above/below the axis = the D435i's +-29 deg: a tree cut by the image edge is
+                              #   partial; 26 deg left the 2.5-2.6 m trees of the default world no stand-off within a 4 m lane - sec. 6
   z_min: 0.2                  # (double, m, [0, 50]) frustum: nearest depth
   z_max: 3.5                  # (double, m, (z_min, 100]) frustum: farthest depth; beyond the 3 m depth range (sec. 9) so it is no boundary
   x_min: -1.0                 # (double, m, [-100, 100]) box (shape: box): optical x from

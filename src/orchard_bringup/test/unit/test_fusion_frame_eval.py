@@ -7,7 +7,8 @@ from orchard_bringup.fusion.frame_eval import (ClusterScore, YoloScore, depth_fu
                                                score_clusters, yolo_truth_boxes)
 from orchard_bringup.fusion.records import TruthBox, TruthFrame
 
-CFG = FusionConfig()
+# The depth rule is tested at a 26 deg vertical ROI (the angles below are worked out for it).
+CFG = FusionConfig(evaluation_roi_half_angle_y_deg=26.0)
 TRUTH = {t.id: t for t in TREES}
 
 
@@ -87,7 +88,7 @@ def colour_truth(T, visible=1.0, trees=TREES):
 def test_depth_rule_counts_the_tree_whole_inside_the_roi_only():
     T = T_map_camera(0.0, distance=2.5, z=0.9)
     assert depth_full_trees(TRUTH, colour_truth(T), T, CFG) == {0}     # trees 1 and 2 cut by the ROI's side
-    wide = FusionConfig(evaluation_roi_half_angle_x_deg=70.0)
+    wide = FusionConfig(evaluation_roi_half_angle_x_deg=70.0, evaluation_roi_half_angle_y_deg=26.0)
     assert depth_full_trees(TRUTH, colour_truth(T), T, wide) == {0, 2}    # tree 1's top (2.1 m): 25.6 deg up
 
 
@@ -95,9 +96,9 @@ def test_depth_rule_keeps_the_pcp_boundary_margin():
     # Top 0.9 m above the axis at 1.887 m: 25.5 deg, inside the 26 deg ROI but 1.8 cm from its plane.
     T = T_map_camera(0.0, distance=1.887, z=0.9)
     assert 0 not in depth_full_trees(TRUTH, colour_truth(T), T, CFG)
-    assert 0 in depth_full_trees(TRUTH, colour_truth(T), T, FusionConfig(evaluation_roi_boundary_margin=0.0))
+    assert 0 in depth_full_trees(TRUTH, colour_truth(T), T, FusionConfig(evaluation_roi_boundary_margin=0.0, evaluation_roi_half_angle_y_deg=26.0))
     T = T_map_camera(0.0, distance=1.7, z=0.9)                           # 27.9 deg: outside whatever the margin
-    assert 0 not in depth_full_trees(TRUTH, colour_truth(T), T, FusionConfig(evaluation_roi_boundary_margin=0.0))
+    assert 0 not in depth_full_trees(TRUTH, colour_truth(T), T, FusionConfig(evaluation_roi_boundary_margin=0.0, evaluation_roi_half_angle_y_deg=26.0))
 
 
 def test_depth_rule_wants_the_axis_in_range_not_the_far_crown():

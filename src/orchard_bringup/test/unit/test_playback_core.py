@@ -107,6 +107,8 @@ def test_config_names_bad_values():
         PlaybackConfig.from_dict(dict(bag="b", output="o", speed=2))
     with pytest.raises(PlaybackError, match="bag is empty"):
         PlaybackConfig.from_dict(dict(output="o"))
+    with pytest.raises(PlaybackError, match="season is 'winter'"):
+        PlaybackConfig.from_dict(dict(bag="b", output="o", season="winter"))
     cfg = PlaybackConfig.from_dict(dict(bag="b", output="o", step="false", topics=dict(color="/rgb")))
     assert cfg.step is False and cfg.topics.color == "/rgb"
 
@@ -116,8 +118,8 @@ def test_perception_args_only_pass_declared_args():
         pcp_input = "depth"
         pcp_stream = type("S", (), {"raw_topic": "/camera/depth/image_rect_raw"})
     cfg = PlaybackConfig(bag="b", output="/tmp/o")
-    args, undeclared = perception_args(Plan, cfg, {"camera", "pcp_input", "yolo_model"}, yolo_model="yolov3")
-    assert args == ["camera:=camera", "pcp_input:=depth", "yolo_model:=yolov3"]
+    args, undeclared = perception_args(Plan, cfg, {"camera", "pcp_input", "season", "yolo_model"}, yolo_model="yolov3")
+    assert args == ["camera:=camera", "pcp_input:=depth", "season:=leafy", "yolo_model:=yolov3"]
     assert "output" in undeclared
 
 

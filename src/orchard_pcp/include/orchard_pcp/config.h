@@ -53,7 +53,8 @@ struct RoiConfig {
   RoiShape shape = RoiShape::kFrustum;
   // Frustum around the optical axis (sec. 6: "the ROI is placed around the center").
   double half_angle_x_deg = 25.0;  // left/right of the optical axis
-  double half_angle_y_deg = 26.0;  // above/below; inside the D435i depth stream's +-29 deg
+  double half_angle_y_deg = 29.0;  // above/below: the D435i depth stream's +-29 deg, so a tree cut
+                                   // by the image edge is partial and tall trees fit (sec. 9)
   double z_min = 0.2;              // m along the optical axis
   double z_max = 3.5;              // m; beyond the D435i's 3 m range: no boundary there
   // Box (shape: box), optical frame, m.

@@ -35,7 +35,7 @@ class MatchConfig:
     coverage: float = 0.7        # share of the tree's image rows the cluster spans
     min_in_range: float = 0.8    # share of a tree's pixels within the depth range: "full"
     roi_half_angle_x_deg: float = 25.0   # the pipeline's ROI, for the FN count (roi/*)
-    roi_half_angle_y_deg: float = 26.0
+    roi_half_angle_y_deg: float = 29.0
 
 
 @dataclass

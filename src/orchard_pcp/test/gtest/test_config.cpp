@@ -126,3 +126,20 @@ TEST(ConfigFile, FastOverlayIsConfigFast) {
   const Config fast = Config::fast();
   for (const auto& p : parameterTable()) EXPECT_EQ(getParam(overlay, p.name), getParam(fast, p.name)) << p.name;
 }
+
+// The orchard configurations (perception.launch's season overlays) load over the paper's and the
+// fast configuration, and leave the paper's stages and checks in place.
+TEST(ConfigFile, SeasonOverlaysLoadOverBothConfigurations) {
+  for (const char* season : {"leafy", "leafless"}) {
+    const std::string path = std::string(ORCHARD_PCP_CONFIG_DIR) + "/pcp_" + season + ".yaml";
+    const Config paper = loadConfigFile(path, loadConfigFile(ORCHARD_PCP_CONFIG));
+    const Config fast = loadConfigFile(path, Config::fast());
+    for (const Config& c : {paper, fast}) {
+      EXPECT_FALSE(c.outliers.enabled) << season;
+      EXPECT_EQ(getParam(c, "height/reference"), "plane") << season;
+      EXPECT_TRUE(c.mls.enabled && c.ground.enabled) << season;
+      EXPECT_EQ(c.checks.min_points, 250) << season;
+    }
+    EXPECT_EQ(getParam(fast, "cluster/search"), "grid") << season;
+  }
+}

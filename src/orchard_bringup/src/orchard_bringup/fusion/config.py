@@ -34,7 +34,7 @@ class FusionConfig:
     evaluation_tp_gate: float = 0.5          # m, cluster stem to true stem for "holds the tree"
     evaluation_tp_min_height_ratio: float = 0.7   # cluster height / true height for "the whole tree"
     evaluation_roi_half_angle_x_deg: float = 25.0  # PCP ROI (orchard_pcp roi/*): a full tree outside is no FN
-    evaluation_roi_half_angle_y_deg: float = 26.0
+    evaluation_roi_half_angle_y_deg: float = 29.0
     evaluation_roi_z_min: float = 0.2             # m, PCP ROI nearest depth (orchard_pcp roi/z_min)
     evaluation_roi_boundary_margin: float = 0.05  # m, orchard_pcp checks/boundary_margin (sec. 6)
     evaluation_depth_max: float = 3.0             # m, depth range the tree's axis must lie within (sec. 9)

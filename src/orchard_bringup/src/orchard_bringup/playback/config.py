@@ -4,6 +4,8 @@ from dataclasses import asdict, dataclass, field, fields
 from .errors import PlaybackError
 from .layout import PlanOptions, TopicOverrides
 
+SEASONS = ("leafy", "leafless")   # orchard_pcp has a config/pcp_SEASON.yaml for each
+
 
 @dataclass
 class PlaybackConfig:
@@ -30,6 +32,7 @@ class PlaybackConfig:
     mapping_points: str = "/playback/mapping/points"
     verify: bool = True
     report: bool = True
+    season: str = "leafy"          # trees in the bag: orchard_pcp's config/pcp_SEASON.yaml
     yolo_model: str = ""
     yolo_weights: str = ""
 
@@ -60,7 +63,7 @@ class PlaybackConfig:
                 elif isinstance(default, float):
                     v = float(v)
                 else:
-                    v = str(v).lower() if k in ("layout", "use_tf", "pcp_input", "mapping") else str(v)
+                    v = str(v).lower() if k in ("layout", "use_tf", "pcp_input", "mapping", "season") else str(v)
             except (TypeError, ValueError):
                 raise PlaybackError("parameter %s is %r: expected a %s" % (k, v, type(default).__name__))
             setattr(cfg, k, v)
@@ -79,6 +82,8 @@ class PlaybackConfig:
         for name, value, lo, hi in checks:
             if not lo <= value <= hi:
                 raise PlaybackError("parameter %s = %s is outside [%s, %s]" % (name, value, lo, hi))
+        if self.season not in SEASONS:
+            raise PlaybackError("parameter season is %r: expected one of %s" % (self.season, ", ".join(SEASONS)))
         if not self.bag:
             raise PlaybackError("parameter bag is empty: give the bag to play (bag:=FILE)")
         if not self.output:

@@ -1,0 +1,11 @@
+# The project's orchard configuration for leafless trees: an overlay of config/pcp.yaml (beyond the
+# paper), perception.launch's default with season:=leafless. Measured on make_dataset exports and the
+# fusion rostest's row (README "Orchard configurations").
+# Format of each comment: (type) what changes and why.
+outliers:
+  enabled: false        # (bool) the paper's 50-neighbour, 1-sigma filter (sec. 6) removes the thin top shoots
+                        #   of a bare tree: heights 10-30 cm short; the simulated D435i has no flying pixels for
+                        #   it to remove (turn it back on for real bags that have them)
+height:
+  reference: plane      # (offset|plane|local) the top above the RANSAC ground plane at the stem instead of the
+                        #   extent + 0.30 m (sec. 6): the lowest trunk points are not the ground

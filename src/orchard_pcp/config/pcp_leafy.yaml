@@ -1,0 +1,15 @@
+# The project's orchard configuration for leafy trees: an overlay of config/pcp.yaml (beyond the
+# paper), perception.launch's default with season:=leafy. Measured on the default mission's clouds
+# (848x480, 88 frames, 15 trees; README "Orchard configurations") and on make_dataset exports.
+# Format of each comment: (type) what changes and why.
+outliers:
+  enabled: false        # (bool) the paper's 50-neighbour, 1-sigma filter (sec. 6) strips the sparse edge of a
+                        #   leafy crown, its top included: heights 20-40 cm short; the simulated D435i has no
+                        #   flying pixels for it to remove (turn it back on for real bags that have them)
+cluster:
+  tolerance: 0.20       # (double, m) the camera sees a leafy crown's front 0.2-0.4 m ahead of the trunk that
+                        #   enters it from below: at the paper's 0.10 m (sec. 6) trunk and crown are two clusters
+                        #   (0.15 m still splits some; 0.25 m joins neighbours 1.5 m apart)
+height:
+  reference: plane      # (offset|plane|local) the top above the RANSAC ground plane at the stem instead of the
+                        #   extent + 0.30 m (sec. 6): the lowest trunk points are not the ground
