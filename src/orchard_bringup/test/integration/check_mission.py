@@ -32,7 +32,8 @@ class Truth:
 class MissionTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        rospy.init_node("check_mission")
+        if not rospy.core.is_initialized():      # check_mission_perception.py runs this class too
+            rospy.init_node("check_mission")
         cls.output = rospy.get_param("~output")
         timeout = float(rospy.get_param("~timeout", 1500.0))
         cls.expect_skipped = [int(i) for i in rospy.get_param("~expect_skipped", [])]

@@ -1,13 +1,16 @@
 #!/usr/bin/env python3
-"""Rostest check of mission.test with perception on (issue 5): waits for the mission's report, checks
-report.json against the issue's criteria, then plays the mission's bag through playback.launch (on a
-ROS master of its own, so the mission's simulator and clock stay out of it) and compares the per-tree
-heights of the replay with the live run's.
+"""Rostest check of mission.test with perception on (issue 5), in one node (rostest relaunches the
+whole launch file for each <test>, so a second test node would see a second mission): first
+check_mission.py's MissionTest (the flight, bag, map, report figures), then MissionPerceptionTest:
+report.json against the issue's criteria, the report in a headless browser, and the mission's bag
+played through playback.launch (on a ROS master of its own, so the mission's simulator and clock stay
+out of it) giving the live run's per-tree heights.
 
-~output (folder of the mission), ~launched_at (s since the epoch: files older than the launch are a
-previous run's), ~timeout (s, wall), ~pcp_trees_min (trees PCP must detect: the default world's two
+Parameters: check_mission.py's, and ~pcp_trees_min (trees PCP must detect: the default world's two
 tallest middle-row trees cannot fit PCP's ROI from a 4 m lane, README), ~height_error_max_cm,
-~deviation_max_m, ~replay_tolerance_m, ~playback_timeout (s, wall).
+~deviation_max_m, ~replay_tolerance_m (PCP and fused per-tree heights), ~replay_tolerance_yolo_m
+(YOLO's: live, the detector may answer one frame more or fewer of a tree's ~20 under load),
+~playback_timeout (s, wall).
 """
 import json
 import os
@@ -19,10 +22,15 @@ import unittest
 
 import rospy
 import rostest
+from check_mission import MissionTest
+from orchard_bringup.report.browser_check import broken_images, check_html
 
 METHODS_EVERY_TREE = ("yolov3-tiny", "fused")     # detect every tree at least once (issue 5)
 METHODS_HEIGHT = ("pcp", "fused")                 # height mean error within ~height_error_max_cm
-METHODS_REPLAYED = ("pcp", "yolov3-tiny", "fused")
+METHODS_REPLAYED = ("pcp", "fused", "yolov3-tiny")
+
+
+STARTED = time.time()     # the node starts with the launch: older files are a previous run's
 
 
 def load_fresh_json(path, since):
@@ -55,14 +63,15 @@ def per_tree_heights(perception, method):
 class MissionPerceptionTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        rospy.init_node("check_mission_perception")
         cls.output = rospy.get_param("~output")
-        since = float(str(rospy.get_param("~launched_at")).strip())
+        since = STARTED
         deadline = time.time() + float(rospy.get_param("~timeout", 1500.0))
         cls.pcp_trees_min = int(rospy.get_param("~pcp_trees_min"))
         cls.height_error_max_cm = float(rospy.get_param("~height_error_max_cm", 10.0))
         cls.deviation_max_m = float(rospy.get_param("~deviation_max_m", 0.05))
-        cls.replay_tolerance_m = float(rospy.get_param("~replay_tolerance_m", 0.01))
+        cls.replay_tolerance = dict(pcp=float(rospy.get_param("~replay_tolerance_m", 0.01)))
+        cls.replay_tolerance["fused"] = cls.replay_tolerance["pcp"]
+        cls.replay_tolerance["yolov3-tiny"] = float(rospy.get_param("~replay_tolerance_yolo_m", 0.02))
         cls.mission = cls.report = cls.live = cls.replay = None
         while time.time() < deadline and not rospy.is_shutdown():
             mission = load_fresh_json(os.path.join(cls.output, "mission.json"), since)
@@ -128,6 +137,13 @@ class MissionPerceptionTest(unittest.TestCase):
         for iou in ("iou_0.25", "iou_0.50", "iou_0.75"):
             self.assertIsNotNone(det["yolov3-tiny"][iou]["precision"], iou)
 
+    def test_report_html_renders_every_plot_in_a_browser(self):
+        result = check_html(os.path.join(self.output, "report.html"))
+        self.assertEqual(broken_images(result), [])
+        n_examples = len(self.report["examples"])
+        self.assertGreater(n_examples, 0)
+        self.assertEqual(len(result["images"]), len(self.report["plots"]) + n_examples, result["images"])
+
     def test_replay_gives_the_live_per_tree_heights(self):
         self.assertIsNotNone(self.live, "the live run wrote no perception.json")
         self.assertIsNotNone(self.replay, "playback.launch on mission.bag wrote no perception.json "
@@ -136,10 +152,18 @@ class MissionPerceptionTest(unittest.TestCase):
             live, replay = per_tree_heights(self.live, method), per_tree_heights(self.replay, method)
             self.assertEqual(sorted(replay), sorted(live), method)
             for tree, height in live.items():
-                self.assertAlmostEqual(replay[tree], height, delta=self.replay_tolerance_m,
+                self.assertAlmostEqual(replay[tree], height, delta=self.replay_tolerance[method],
                                        msg="%s tree %d: live %.3f m, replay %.3f m" % (method, tree, height,
                                                                                       replay[tree]))
 
 
+def suite():
+    """MissionTest first: its set-up waits for the mission to end."""
+    loader = unittest.TestLoader()
+    return unittest.TestSuite([loader.loadTestsFromTestCase(MissionTest),
+                               loader.loadTestsFromTestCase(MissionPerceptionTest)])
+
+
 if __name__ == "__main__":
-    rostest.rosrun("orchard_bringup", "check_mission_perception", MissionPerceptionTest, sys.argv)
+    rospy.init_node("check_mission_perception")
+    rostest.rosrun("orchard_bringup", "check_mission_perception", "__main__.suite", sys.argv)
