@@ -31,7 +31,8 @@ add_definitions(${PCL_DEFINITIONS})
 
 # ROS-free core: configuration, the stages (PCL and grid implementations), the pipeline.
 add_library(orchard_pcp
-  src/lib/config.cpp src/lib/pipeline.cpp src/lib/stages_pcl.cpp src/lib/stages_fast.cpp)
+  src/lib/config.cpp src/lib/pipeline.cpp src/lib/stages_pcl.cpp src/lib/stages_fast.cpp
+  src/lib/stacked_merge.cpp)
 
 
 target_link_libraries(orchard_pcp ${PCL_COMMON_LIBRARIES} ${PCL_FILTERS_LIBRARIES} ${PCL_SEARCH_LIBRARIES}
@@ -78,7 +79,7 @@ if(CATKIN_ENABLE_TESTING)
   # One gtest binary for the core (stages, pipeline, configuration), one for the ROS converters
   # and the fuzz test (no master needed for either).
   catkin_add_gtest(test_pcp_core test/gtest/main.cpp test/gtest/test_stages.cpp test/gtest/test_pipeline.cpp
-    test/gtest/test_config.cpp)
+    test/gtest/test_config.cpp test/gtest/test_stacked_merge.cpp)
   target_link_libraries(test_pcp_core orchard_pcp)
   catkin_add_gtest(test_pcp_ros test/gtest/main.cpp test/gtest/test_conversions.cpp test/gtest/test_fuzz.cpp)
   target_link_libraries(test_pcp_ros orchard_pcp_ros orchard_pcp ${catkin_LIBRARIES})

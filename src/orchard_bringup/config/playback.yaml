@@ -26,6 +26,10 @@ rate: 0.2                    # (float, -, [0.001, 100]) rosbag play rate when st
                              #   dropped, differently on each run, when the detectors fall behind)
 settle: 0.05                 # (float, s wall, [0, 10]) pause before a frame when its detector was just given
                              #   other inputs (camera_info, aligned depth), so they arrive before the frame
+state_settle: 0.2            # (float, s wall, [0, 10]) pause after a replayed /mission/recording switch or latched
+                             #   topic (/trees/map): tree_fusion stamps the switch with its clock on arrival and YOLO
+                             #   matches boxes to /trees/map, so they must arrive before the next frame (the same
+                             #   frames count, with the same map, as live)
 reorder_window: 0.5          # (float, s of bag time, [0, 60]) step mode plays messages sorted by header stamp,
                              #   a frame after its camera_info / aligned depth, within this window (a recorder
                              #   writes them in arrival order)

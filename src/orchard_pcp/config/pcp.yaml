@@ -47,6 +47,9 @@ ground:
 
 cluster:
   tolerance: 0.10             # (double, m, (0, 2]) Euclidean cluster tolerance: "fixed distance threshold of 0.1 m" - sec. 6
+  merge_stacked: false        # (bool) join clusters stacked in height: a trunk under the front of a leafy crown, split by the
+                              #   tolerance, is one tree (overlap across the view, within merge_gap in height and depth) - beyond the paper
+  merge_gap: 0.30             # (double, m, (0, 2]) stacked clusters this close in height and in depth are one tree
   search: kdtree_sorted       # (kdtree_sorted|kdtree|grid) PCL's default sorted k-d tree, unsorted k-d tree, or grid union-find: all give the same clusters
 
 checks:

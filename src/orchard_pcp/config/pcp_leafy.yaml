@@ -7,9 +7,9 @@ outliers:
                         #   leafy crown, its top included: heights 20-40 cm short; the simulated D435i has no
                         #   flying pixels for it to remove (turn it back on for real bags that have them)
 cluster:
-  tolerance: 0.20       # (double, m) the camera sees a leafy crown's front 0.2-0.4 m ahead of the trunk that
-                        #   enters it from below: at the paper's 0.10 m (sec. 6) trunk and crown are two clusters
-                        #   (0.15 m still splits some; 0.25 m joins neighbours 1.5 m apart)
+  merge_stacked: true   # (bool) the camera sees a leafy crown's front 0.2-0.4 m ahead of the trunk that enters it
+                        #   from below: at the paper's 0.10 m (sec. 6) trunk and crown are two clusters, joined here
+                        #   (a 0.20 m tolerance instead left a tree with 2 views of 7; 0.25 m joins neighbours)
 height:
   reference: plane      # (offset|plane|local) the top above the RANSAC ground plane at the stem instead of the
                         #   extent + 0.30 m (sec. 6): the lowest trunk points are not the ground

@@ -11,6 +11,10 @@ threads: 2                  # (int, >= 1) CPU threads of the runtime
 map_frame: map              # (str) frame of /trees/map when its header has none (REP-105)
 use_depth: true             # (bool) subscribe to the aligned depth (stem-depth height; distance without a map)
 depth_max_age: 0.1          # (float, s) max stamp difference between a colour image and the depth used with it
+depth_buffer: 10            # (int, >= 1) latest aligned depth images kept; each colour image takes the one of its
+                            #   stamp (the detector lags ~0.2 s behind, "the latest" would be a later frame's)
+image_queue: 3              # (int, >= 1) colour images queued while the detector works: a burst of frames under
+                            #   load is answered, not dropped (1 = always the newest, lowest latency)
 tf_timeout: 0.05            # (float, s of wall time) wait for the camera <- map transform at the image stamp
 min_image_side: 32          # (int, px) smaller colour images are ignored with a warning
 publish_annotated: true     # (bool) publish yolo/image_annotated (boxes + heights, the paper's figure 9)

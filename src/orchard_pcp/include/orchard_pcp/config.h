@@ -89,6 +89,8 @@ struct GroundConfig {
 struct ClusterConfig {
   double tolerance = 0.10;         // m (sec. 6)
   ClusterSearch search = ClusterSearch::kKdTreeSorted;
+  bool merge_stacked = false;      // beyond the paper: join a tree's clusters split in height
+  double merge_gap = 0.30;         // m: stacked clusters this close in height and depth are one tree
 };
 
 struct CheckConfig {

@@ -209,6 +209,10 @@ const std::vector<Entry>& table() {
         {{"kdtree_sorted", ClusterSearch::kKdTreeSorted}, {"kdtree", ClusterSearch::kKdTreeUnsorted},
          {"grid", ClusterSearch::kGrid}},
         "PCL's sorted k-d tree (default), unsorted k-d tree, or a grid union-find (same clusters)"));
+    t.push_back(boolEntry("cluster/merge_stacked", REF(bool, cluster.merge_stacked),
+                          "join clusters stacked in height (trunk under a leafy crown's front) - beyond the paper"));
+    t.push_back(doubleEntry("cluster/merge_gap", REF(double, cluster.merge_gap), leftOpen(0.0, 2.0),
+                            "m, stacked clusters this close in height and in depth are one tree"));
     t.push_back(intEntry("checks/min_points", REF(int, checks.min_points), closed(1, 1000000000),
                          "smallest tree cluster (sec. 6: 250)"));
     t.push_back(doubleEntry("checks/boundary_margin", REF(double, checks.boundary_margin), closed(0.0, 1.0),

@@ -1,6 +1,7 @@
 // Chains the stages in the configured order, times each, and runs the cluster checks and
 // measurements of the paper's section 6 (and the options beyond it).
 #include "orchard_pcp/pipeline.h"
+#include "orchard_pcp/stacked_merge.h"
 
 #include <algorithm>
 #include <chrono>
@@ -380,6 +381,8 @@ Result Pipeline::process(const Cloud& input, const FrameInfo& frame, bool keep) 
     else
       stages::clustersPcl(res.objects, c.cluster.tolerance, c.cluster.search == ClusterSearch::kKdTreeSorted,
                           clusters);
+    if (c.cluster.merge_stacked)
+      mergeStackedClusters(*res.objects, res.up, c.cluster.merge_gap, c.checks.min_points / 5, clusters);
     stage("clustering", t, clusters.size());
   }
   {

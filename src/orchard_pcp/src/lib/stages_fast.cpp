@@ -721,11 +721,25 @@ __attribute__((target("avx2,fma"))) inline __m256 exp256(__m256 x) {
 }
 
 // Weighted quadratic-fit sums: for d = p - mean, w = exp(-|d|^2 / r2), (u, v, f) = d in the
-// (u_axis / r, v_axis / r, n) frame, basis (1, v, v^2, u, uv, u^2): A (21 upper entries) and b.
+// (u_axis / r, v_axis / r, n) frame, basis (1, v, v^2, u, uv, u^2). A's 21 entries are sums of
+// w u^i v^j with i + j <= 4, of which 15 are distinct: those are kept (mono), b is sum w phi f.
 struct QuadSums {
-  double a[21] = {0};
+  double mono[15] = {0};  // index monomialIndex(i, j)
   double b[6] = {0};
 };
+
+// Monomials u^i v^j (i + j <= 4) by i, then j: 1, v, .., v^4, u, uv, .., uv^3, u^2, .., u^4.
+constexpr int monomialIndex(int i, int j) { return 5 * i - i * (i - 1) / 2 + j; }
+
+// The monomial of each of A's 21 upper entries (PCL's order, row by row).
+constexpr std::array<int, 21> kUpperMonomial = [] {
+  constexpr int u_power[6] = {0, 0, 0, 1, 1, 2}, v_power[6] = {0, 1, 2, 0, 1, 0};
+  std::array<int, 21> table{};
+  int t = 0;
+  for (int r = 0; r < 6; ++r)
+    for (int q = r; q < 6; ++q) table[t++] = monomialIndex(u_power[r] + u_power[q], v_power[r] + v_power[q]);
+  return table;
+}();
 
 void quadSumsScalar(const float* dx, const float* dy, const float* dz, int k, const float* frame, float r2,
                     QuadSums& s) {
@@ -735,22 +749,25 @@ void quadSumsScalar(const float* dx, const float* dy, const float* dz, int k, co
     const float u = x * frame[0] + y * frame[1] + z * frame[2];
     const float v = x * frame[3] + y * frame[4] + z * frame[5];
     const float f = x * frame[6] + y * frame[7] + z * frame[8];
-    const float phi[6] = {1.0f, v, v * v, u, u * v, u * u};
-    int t = 0;
-    for (int r = 0; r < 6; ++r) {
-      const float wr = w * phi[r];
-      s.b[r] += wr * f;
-      for (int q = r; q < 6; ++q) s.a[t++] += wr * phi[q];
+    float wu = w;
+    for (int a = 0; a <= 4; ++a, wu *= u) {
+      float wuv = wu;
+      for (int b = 0; a + b <= 4; ++b, wuv *= v) s.mono[monomialIndex(a, b)] += wuv;
     }
+    const float wf = w * f, phi[6] = {1.0f, v, v * v, u, u * v, u * u};
+    for (int r = 0; r < 6; ++r) s.b[r] += wf * phi[r];
   }
 }
 
+// Each monomial sum is one add or multiply-add of a product already at hand (wv = w v, wu = w u,
+// the degree-2 products): 30 operations per block where A's 21 entries took 36, and 21
+// accumulators fit the registers where 27 spilled.
 __attribute__((target("avx2,fma"))) void quadSumsAvx2(const float* dx, const float* dy, const float* dz, int k,
                                                        const float* frame, float r2, QuadSums& s) {
   __m256 fr[12];
   for (int i = 0; i < 12; ++i) fr[i] = _mm256_set1_ps(frame[i]);
   const __m256 minv = _mm256_set1_ps(-1.0f / r2);
-  __m256 acc[27];
+  __m256 acc[21];
   for (auto& a : acc) a = _mm256_setzero_ps();
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   for (int i = 0; i < k; i += 8) {
@@ -764,18 +781,35 @@ __attribute__((target("avx2,fma"))) void quadSumsAvx2(const float* dx, const flo
     const __m256 u = _mm256_fmadd_ps(z, fr[2], _mm256_fmadd_ps(y, fr[1], _mm256_mul_ps(x, fr[0])));
     const __m256 v = _mm256_fmadd_ps(z, fr[5], _mm256_fmadd_ps(y, fr[4], _mm256_mul_ps(x, fr[3])));
     const __m256 f = _mm256_fmadd_ps(z, fr[8], _mm256_fmadd_ps(y, fr[7], _mm256_mul_ps(x, fr[6])));
-    const __m256 phi[6] = {_mm256_set1_ps(1.0f), v, _mm256_mul_ps(v, v), u, _mm256_mul_ps(u, v), _mm256_mul_ps(u, u)};
-    int t = 0;
-    for (int r = 0; r < 6; ++r) {
-      const __m256 wr = _mm256_mul_ps(w, phi[r]);
-      acc[21 + r] = _mm256_fmadd_ps(wr, f, acc[21 + r]);
-      for (int q = r; q < 6; ++q, ++t) acc[t] = _mm256_fmadd_ps(wr, phi[q], acc[t]);
-    }
+    const __m256 wv = _mm256_mul_ps(w, v), wu = _mm256_mul_ps(w, u), wf = _mm256_mul_ps(w, f);
+    const __m256 v2 = _mm256_mul_ps(v, v), uv = _mm256_mul_ps(u, v), u2 = _mm256_mul_ps(u, u);
+    const __m256 wv2 = _mm256_mul_ps(wv, v), wuv = _mm256_mul_ps(wv, u), wu2 = _mm256_mul_ps(wu, u);
+    acc[monomialIndex(0, 0)] = _mm256_add_ps(acc[monomialIndex(0, 0)], w);
+    acc[monomialIndex(0, 1)] = _mm256_add_ps(acc[monomialIndex(0, 1)], wv);
+    acc[monomialIndex(1, 0)] = _mm256_add_ps(acc[monomialIndex(1, 0)], wu);
+    acc[monomialIndex(0, 2)] = _mm256_add_ps(acc[monomialIndex(0, 2)], wv2);
+    acc[monomialIndex(1, 1)] = _mm256_add_ps(acc[monomialIndex(1, 1)], wuv);
+    acc[monomialIndex(2, 0)] = _mm256_add_ps(acc[monomialIndex(2, 0)], wu2);
+    acc[monomialIndex(0, 3)] = _mm256_fmadd_ps(wv2, v, acc[monomialIndex(0, 3)]);
+    acc[monomialIndex(1, 2)] = _mm256_fmadd_ps(wv2, u, acc[monomialIndex(1, 2)]);
+    acc[monomialIndex(2, 1)] = _mm256_fmadd_ps(wu2, v, acc[monomialIndex(2, 1)]);
+    acc[monomialIndex(3, 0)] = _mm256_fmadd_ps(wu2, u, acc[monomialIndex(3, 0)]);
+    acc[monomialIndex(0, 4)] = _mm256_fmadd_ps(wv2, v2, acc[monomialIndex(0, 4)]);
+    acc[monomialIndex(1, 3)] = _mm256_fmadd_ps(wv2, uv, acc[monomialIndex(1, 3)]);
+    acc[monomialIndex(2, 2)] = _mm256_fmadd_ps(wu2, v2, acc[monomialIndex(2, 2)]);
+    acc[monomialIndex(3, 1)] = _mm256_fmadd_ps(wu2, uv, acc[monomialIndex(3, 1)]);
+    acc[monomialIndex(4, 0)] = _mm256_fmadd_ps(wu2, u2, acc[monomialIndex(4, 0)]);
+    acc[15] = _mm256_add_ps(acc[15], wf);  // b, for phi = 1, v, v^2, u, uv, u^2
+    acc[16] = _mm256_fmadd_ps(wf, v, acc[16]);
+    acc[17] = _mm256_fmadd_ps(wf, v2, acc[17]);
+    acc[18] = _mm256_fmadd_ps(wf, u, acc[18]);
+    acc[19] = _mm256_fmadd_ps(wf, uv, acc[19]);
+    acc[20] = _mm256_fmadd_ps(wf, u2, acc[20]);
   }
-  double sums[27] = {0};
-  addLaneSums(acc, 27, sums);
-  for (int t = 0; t < 21; ++t) s.a[t] += sums[t];
-  for (int t = 0; t < 6; ++t) s.b[t] += sums[21 + t];
+  double sums[21] = {0};
+  addLaneSums(acc, 21, sums);
+  for (int t = 0; t < 15; ++t) s.mono[t] += sums[t];
+  for (int t = 0; t < 6; ++t) s.b[t] += sums[15 + t];
 }
 
 // exp(x) for x <= 0, 16 lanes: the polynomial of exp256, 2^n applied by scalef.
@@ -796,7 +830,7 @@ __attribute__((target("avx512f"))) inline __m512 exp512(__m512 x) {
 
 // Lane sums of n 16-lane vectors added to out[0..n): halves folded, then the 8-lane tree.
 __attribute__((target("avx512f,avx2"))) inline void addLaneSums512(const __m512* v, int n, double* out) {
-  __m256 half[27];
+  __m256 half[21];
   for (int i = 0; i < n; ++i)
     half[i] = _mm256_add_ps(_mm512_castps512_ps256(v[i]), _mm512_castps512_ps256(_mm512_shuffle_f32x4(v[i], v[i], 0xEE)));
   addLaneSums(half, n, out);
@@ -808,7 +842,7 @@ __attribute__((target("avx512f,avx2,fma"))) void quadSumsAvx512(const float* dx,
   __m512 fr[12];
   for (int i = 0; i < 12; ++i) fr[i] = _mm512_set1_ps(frame[i]);
   const __m512 minv = _mm512_set1_ps(-1.0f / r2);
-  __m512 acc[27];
+  __m512 acc[21];
   for (auto& a : acc) a = _mm512_setzero_ps();
   for (int i = 0; i < k; i += 16) {
     const __mmask16 live = k - i >= 16 ? static_cast<__mmask16>(0xFFFF) : static_cast<__mmask16>((1u << (k - i)) - 1u);
@@ -820,18 +854,35 @@ __attribute__((target("avx512f,avx2,fma"))) void quadSumsAvx512(const float* dx,
     const __m512 u = _mm512_fmadd_ps(z, fr[2], _mm512_fmadd_ps(y, fr[1], _mm512_mul_ps(x, fr[0])));
     const __m512 v = _mm512_fmadd_ps(z, fr[5], _mm512_fmadd_ps(y, fr[4], _mm512_mul_ps(x, fr[3])));
     const __m512 f = _mm512_fmadd_ps(z, fr[8], _mm512_fmadd_ps(y, fr[7], _mm512_mul_ps(x, fr[6])));
-    const __m512 phi[6] = {_mm512_set1_ps(1.0f), v, _mm512_mul_ps(v, v), u, _mm512_mul_ps(u, v), _mm512_mul_ps(u, u)};
-    int t = 0;
-    for (int r = 0; r < 6; ++r) {
-      const __m512 wr = _mm512_mul_ps(w, phi[r]);
-      acc[21 + r] = _mm512_fmadd_ps(wr, f, acc[21 + r]);
-      for (int q = r; q < 6; ++q, ++t) acc[t] = _mm512_fmadd_ps(wr, phi[q], acc[t]);
-    }
+    const __m512 wv = _mm512_mul_ps(w, v), wu = _mm512_mul_ps(w, u), wf = _mm512_mul_ps(w, f);
+    const __m512 v2 = _mm512_mul_ps(v, v), uv = _mm512_mul_ps(u, v), u2 = _mm512_mul_ps(u, u);
+    const __m512 wv2 = _mm512_mul_ps(wv, v), wuv = _mm512_mul_ps(wv, u), wu2 = _mm512_mul_ps(wu, u);
+    acc[monomialIndex(0, 0)] = _mm512_add_ps(acc[monomialIndex(0, 0)], w);
+    acc[monomialIndex(0, 1)] = _mm512_add_ps(acc[monomialIndex(0, 1)], wv);
+    acc[monomialIndex(1, 0)] = _mm512_add_ps(acc[monomialIndex(1, 0)], wu);
+    acc[monomialIndex(0, 2)] = _mm512_add_ps(acc[monomialIndex(0, 2)], wv2);
+    acc[monomialIndex(1, 1)] = _mm512_add_ps(acc[monomialIndex(1, 1)], wuv);
+    acc[monomialIndex(2, 0)] = _mm512_add_ps(acc[monomialIndex(2, 0)], wu2);
+    acc[monomialIndex(0, 3)] = _mm512_fmadd_ps(wv2, v, acc[monomialIndex(0, 3)]);
+    acc[monomialIndex(1, 2)] = _mm512_fmadd_ps(wv2, u, acc[monomialIndex(1, 2)]);
+    acc[monomialIndex(2, 1)] = _mm512_fmadd_ps(wu2, v, acc[monomialIndex(2, 1)]);
+    acc[monomialIndex(3, 0)] = _mm512_fmadd_ps(wu2, u, acc[monomialIndex(3, 0)]);
+    acc[monomialIndex(0, 4)] = _mm512_fmadd_ps(wv2, v2, acc[monomialIndex(0, 4)]);
+    acc[monomialIndex(1, 3)] = _mm512_fmadd_ps(wv2, uv, acc[monomialIndex(1, 3)]);
+    acc[monomialIndex(2, 2)] = _mm512_fmadd_ps(wu2, v2, acc[monomialIndex(2, 2)]);
+    acc[monomialIndex(3, 1)] = _mm512_fmadd_ps(wu2, uv, acc[monomialIndex(3, 1)]);
+    acc[monomialIndex(4, 0)] = _mm512_fmadd_ps(wu2, u2, acc[monomialIndex(4, 0)]);
+    acc[15] = _mm512_add_ps(acc[15], wf);  // b, for phi = 1, v, v^2, u, uv, u^2
+    acc[16] = _mm512_fmadd_ps(wf, v, acc[16]);
+    acc[17] = _mm512_fmadd_ps(wf, v2, acc[17]);
+    acc[18] = _mm512_fmadd_ps(wf, u, acc[18]);
+    acc[19] = _mm512_fmadd_ps(wf, uv, acc[19]);
+    acc[20] = _mm512_fmadd_ps(wf, u2, acc[20]);
   }
-  double sums[27] = {0};
-  addLaneSums512(acc, 27, sums);
-  for (int t = 0; t < 21; ++t) s.a[t] += sums[t];
-  for (int t = 0; t < 6; ++t) s.b[t] += sums[21 + t];
+  double sums[21] = {0};
+  addLaneSums512(acc, 21, sums);
+  for (int t = 0; t < 15; ++t) s.mono[t] += sums[t];
+  for (int t = 0; t < 6; ++t) s.b[t] += sums[15 + t];
 }
 
 // rawMomentsAvx2, 16 points at a time.
@@ -955,6 +1006,115 @@ __attribute__((target("avx512f"))) void solveC0x8(const double* a, const double*
   _mm512_storeu_pd(c0, _mm512_mask_mov_pd(_mm512_mul_pd(y[5], inv_diag[5]), not_definite, nan));
 }
 
+// pcl::eigen33's eigenvector of the smallest eigenvalue, with that eigenvalue (the smallest root
+// of the characteristic cubic of the scaled matrix, PCL's coefficients and special cases) found
+// by Newton's method instead of PCL's closed form (atan2, cos, sin): from 0, left of the smallest
+// root, where the cubic is concave and increasing, the iterates rise monotonically to the root,
+// quadratically once the two smallest roots are apart. The same root to rounding (PCL's closed
+// form is the less accurate of the two), the same vector construction. Nearly equal smallest
+// roots (slow convergence, an ill-conditioned vector) are left to pcl::eigen33 itself.
+constexpr int kNewtonSteps = 16;
+
+void smallestEigenvector(const Eigen::Matrix3d& mat, Eigen::Vector3d& eigenvector) {
+  double scale = mat.cwiseAbs().maxCoeff();
+  if (scale <= std::numeric_limits<double>::min()) scale = 1.0;
+  Eigen::Matrix3d m = mat / scale;
+  const double c0 = m(0, 0) * m(1, 1) * m(2, 2) + 2.0 * m(0, 1) * m(0, 2) * m(1, 2) - m(0, 0) * m(1, 2) * m(1, 2) -
+                    m(1, 1) * m(0, 2) * m(0, 2) - m(2, 2) * m(0, 1) * m(0, 1);
+  const double c1 = m(0, 0) * m(1, 1) - m(0, 1) * m(0, 1) + m(0, 0) * m(2, 2) - m(0, 2) * m(0, 2) +
+                    m(1, 1) * m(2, 2) - m(1, 2) * m(1, 2);
+  const double c2 = m(0, 0) + m(1, 1) + m(2, 2);
+  // PCL's smallest root is 0 when |c0| < epsilon and when the closed form gives one <= 0 (c0 < 0).
+  double root = 0.0;
+  if (c0 >= std::numeric_limits<double>::epsilon()) {
+    bool converged = false;
+    for (int step = 0; step < kNewtonSteps && !converged; ++step) {
+      const double f = ((root - c2) * root + c1) * root - c0;
+      const double slope = (3.0 * root - 2.0 * c2) * root + c1;
+      const double delta = -f / slope;
+      // Quadratic convergence: a step this small leaves an error below rounding.
+      converged = !(delta > 1e-9 * root);
+      if (delta > 0.0) root += delta;
+    }
+    if (!converged) {
+      double eigenvalue = 0.0;
+      pcl::eigen33(mat, eigenvalue, eigenvector);
+      return;
+    }
+  }
+  m.diagonal().array() -= root;
+  eigenvector = pcl::detail::getLargest3x3Eigenvector<Eigen::Vector3d>(m).vector;
+}
+
+// Shorthands for the long expressions below (lambdas would not inherit the target).
+__attribute__((target("avx512f"))) inline __m512d mulPd(__m512d x, __m512d y) { return _mm512_mul_pd(x, y); }
+__attribute__((target("avx512f"))) inline __m512d subPd(__m512d x, __m512d y) { return _mm512_sub_pd(x, y); }
+
+// smallestEigenvector for 8 symmetric matrices at once (matrix l in lane l of the entries xx, xy,
+// xz, yy, yz, zz: cov[8 e + l]), the same operations in the same order (no fused multiply-add):
+// the scalar one is a chain of dependent divisions and square roots. Lanes whose Newton
+// iteration does not converge get pcl::eigen33's vector.
+__attribute__((target("avx512f"))) void smallestEigenvectorsx8(const double* cov, Eigen::Vector3d* eigenvector) {
+  const __m512d zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0), two = _mm512_set1_pd(2.0),
+                three = _mm512_set1_pd(3.0);
+  __m512d a[6];
+  for (int e = 0; e < 6; ++e) a[e] = _mm512_loadu_pd(cov + 8 * e);
+  __m512d scale = zero;
+  for (int e = 0; e < 6; ++e) scale = _mm512_max_pd(scale, _mm512_abs_pd(a[e]));
+  scale = _mm512_mask_mov_pd(scale, _mm512_cmp_pd_mask(scale, _mm512_set1_pd(std::numeric_limits<double>::min()), _CMP_LE_OQ), one);
+  __m512d m00 = _mm512_div_pd(a[0], scale), m11 = _mm512_div_pd(a[3], scale), m22 = _mm512_div_pd(a[5], scale);
+  const __m512d m01 = _mm512_div_pd(a[1], scale), m02 = _mm512_div_pd(a[2], scale), m12 = _mm512_div_pd(a[4], scale);
+  __m512d c0 = _mm512_add_pd(mulPd(mulPd(m00, m11), m22), mulPd(mulPd(mulPd(two, m01), m02), m12));
+  c0 = _mm512_sub_pd(c0, mulPd(mulPd(m00, m12), m12));
+  c0 = _mm512_sub_pd(c0, mulPd(mulPd(m11, m02), m02));
+  c0 = _mm512_sub_pd(c0, mulPd(mulPd(m22, m01), m01));
+  __m512d c1 = _mm512_add_pd(_mm512_sub_pd(mulPd(m00, m11), mulPd(m01, m01)), mulPd(m00, m22));
+  c1 = _mm512_add_pd(_mm512_sub_pd(c1, mulPd(m02, m02)), mulPd(m11, m22));
+  c1 = _mm512_sub_pd(c1, mulPd(m12, m12));
+  const __m512d c2 = _mm512_add_pd(_mm512_add_pd(m00, m11), m22);
+  __m512d root = zero;
+  __mmask8 active = _mm512_cmp_pd_mask(c0, _mm512_set1_pd(std::numeric_limits<double>::epsilon()), _CMP_GE_OQ);
+  const __m512d tolerance = _mm512_set1_pd(1e-9);
+  for (int step = 0; step < kNewtonSteps && active; ++step) {
+    const __m512d f = _mm512_sub_pd(mulPd(_mm512_add_pd(mulPd(_mm512_sub_pd(root, c2), root), c1), root), c0);
+    const __m512d slope = _mm512_add_pd(mulPd(_mm512_sub_pd(mulPd(three, root), mulPd(two, c2)), root), c1);
+    const __m512d delta = _mm512_div_pd(_mm512_sub_pd(zero, f), slope);
+    const __mmask8 moving = _mm512_cmp_pd_mask(delta, mulPd(tolerance, root), _CMP_GT_OQ);
+    root = _mm512_mask_add_pd(root, active & _mm512_cmp_pd_mask(delta, zero, _CMP_GT_OQ), root, delta);
+    active &= moving;
+  }
+  m00 = _mm512_sub_pd(m00, root);
+  m11 = _mm512_sub_pd(m11, root);
+  m22 = _mm512_sub_pd(m22, root);
+  // PCL's vector: the longest of the cross products of the rows (the first one of equal lengths).
+  const __m512d cross[3][3] = {
+      {subPd(mulPd(m01, m12), mulPd(m02, m11)), subPd(mulPd(m02, m01), mulPd(m00, m12)), subPd(mulPd(m00, m11), mulPd(m01, m01))},
+      {subPd(mulPd(m01, m22), mulPd(m02, m12)), subPd(mulPd(m02, m02), mulPd(m00, m22)), subPd(mulPd(m00, m12), mulPd(m01, m02))},
+      {subPd(mulPd(m11, m22), mulPd(m12, m12)), subPd(mulPd(m12, m02), mulPd(m01, m22)), subPd(mulPd(m01, m12), mulPd(m11, m02))}};
+  __m512d length[3];
+  for (int i = 0; i < 3; ++i)
+    length[i] = _mm512_sqrt_pd(_mm512_add_pd(_mm512_add_pd(mulPd(cross[i][0], cross[i][0]), mulPd(cross[i][1], cross[i][1])),
+                                             mulPd(cross[i][2], cross[i][2])));
+  __m512d best[3] = {cross[0][0], cross[0][1], cross[0][2]}, best_length = length[0];
+  for (int i = 1; i < 3; ++i) {
+    const __mmask8 longer = _mm512_cmp_pd_mask(length[i], best_length, _CMP_GT_OQ);
+    for (int j = 0; j < 3; ++j) best[j] = _mm512_mask_mov_pd(best[j], longer, cross[i][j]);
+    best_length = _mm512_mask_mov_pd(best_length, longer, length[i]);
+  }
+  alignas(64) double out[3][8];
+  for (int j = 0; j < 3; ++j) _mm512_store_pd(out[j], _mm512_div_pd(best[j], best_length));
+  for (int l = 0; l < 8; ++l) {
+    if (active & (1u << l)) {
+      Eigen::Matrix3d mat;
+      mat << cov[l], cov[8 + l], cov[16 + l], cov[8 + l], cov[24 + l], cov[32 + l], cov[16 + l], cov[32 + l], cov[40 + l];
+      double eigenvalue = 0.0;
+      pcl::eigen33(mat, eigenvalue, eigenvector[l]);
+    } else {
+      eigenvector[l] = Eigen::Vector3d(out[0][l], out[1][l], out[2][l]);
+    }
+  }
+}
+
 // pcl::MovingLeastSquares' projection of one point (MLSResult::computeMLSSurface +
 // projectQueryPoint, SIMPLE): plane of the unweighted centroid and covariance of the k
 // neighbours (coordinates relative to the query, which is among them), the query projected on
@@ -968,8 +1128,8 @@ struct MlsPlane {
   QuadSums qs;
 };
 
-void mlsPlane(const float* dx, const float* dy, const float* dz, int k, int order, double r2, MlsPlane& out) {
-  out.fit = false;
+// Centroid and covariance of k points (relative coordinates).
+void planeMoments(const float* dx, const float* dy, const float* dz, int k, Eigen::Vector3d& c, Eigen::Matrix3d& cov) {
   double m[9] = {0};
   if (kHaveAvx512F && kHaveAvx2Fma)
     rawMomentsAvx512(dx, dy, dz, k, m);
@@ -977,14 +1137,16 @@ void mlsPlane(const float* dx, const float* dy, const float* dz, int k, int orde
     rawMomentsAvx2(dx, dy, dz, k, m);
   else
     rawMomentsScalar(dx, dy, dz, k, m);
-  const Eigen::Vector3d c(m[0] / k, m[1] / k, m[2] / k);
-  Eigen::Matrix3d cov;
+  c = Eigen::Vector3d(m[0] / k, m[1] / k, m[2] / k);
   cov << m[3] / k, m[4] / k, m[5] / k, m[4] / k, m[6] / k, m[7] / k, m[5] / k, m[7] / k, m[8] / k;
   cov -= c * c.transpose();
-  // The smallest eigenvector as PCL's MLS computes it (pcl::eigen33).
-  double lambda = 0.0;
-  Eigen::Vector3d& n = out.normal;
-  pcl::eigen33(cov, lambda, n);
+}
+
+// The rest of the projection, given the centroid c and the covariance's smallest eigenvector n.
+void mlsPlane(const float* dx, const float* dy, const float* dz, int k, int order, double r2, const Eigen::Vector3d& c,
+              const Eigen::Vector3d& n, MlsPlane& out) {
+  out.fit = false;
+  out.normal = n;
   if (!n.allFinite()) {  // PCL keeps the input point
     out.mean = Eigen::Vector3d::Zero();
     return;
@@ -1019,7 +1181,7 @@ class FitBatch {
   bool full() const { return size_ == kLanes; }
   bool empty() const { return size_ == 0; }
   void add(const MlsPlane& plane, int index) {
-    for (int t = 0; t < 21; ++t) a_[t * kLanes + size_] = plane.qs.a[t];
+    for (int t = 0; t < 21; ++t) a_[t * kLanes + size_] = plane.qs.mono[kUpperMonomial[t]];
     for (int t = 0; t < 6; ++t) b_[t * kLanes + size_] = plane.qs.b[t];
     mean_[size_] = plane.mean;
     normal_[size_] = plane.normal;
@@ -1058,6 +1220,69 @@ class FitBatch {
   int size_ = 0;
 };
 
+// Up to 8 queries whose planes are found together (smallestEigenvectorsx8): their neighbours
+// (relative to the query), centroids and covariances; then each one's fit goes to a FitBatch.
+class PlaneBatch {
+ public:
+  static constexpr int kLanes = 8;
+  bool full() const { return size_ == kLanes; }
+  bool empty() const { return size_ == 0; }
+  // Buffers of n + 16 floats for the next query's neighbours.
+  float* nextX(int n) { return grow(x_[size_], n); }
+  float* nextY(int n) { return grow(y_[size_], n); }
+  float* nextZ(int n) { return grow(z_[size_], n); }
+  // The next query: k neighbours in the buffers above, point index `index`.
+  void add(int k, int index) {
+    Eigen::Matrix3d cov;
+    planeMoments(x_[size_].data(), y_[size_].data(), z_[size_].data(), k, centroid_[size_], cov);
+    const double entries[6] = {cov(0, 0), cov(0, 1), cov(0, 2), cov(1, 1), cov(1, 2), cov(2, 2)};
+    for (int e = 0; e < 6; ++e) cov_[e * kLanes + size_] = entries[e];
+    k_[size_] = k;
+    index_[size_] = index;
+    ++size_;
+  }
+  // The planes of the batch; fits go to `fits` (solved when full), planes alone to emit.
+  template <typename Emit>
+  void solve(int order, double r2, FitBatch& fits, Emit emit) {
+    Eigen::Vector3d normal[kLanes];
+    if (kHaveAvx512F) {
+      for (int l = size_; l < kLanes; ++l)  // unused lanes: a copy of a real matrix
+        for (int e = 0; e < 6; ++e) cov_[e * kLanes + l] = cov_[e * kLanes];
+      smallestEigenvectorsx8(cov_, normal);
+    } else {
+      for (int l = 0; l < size_; ++l) {
+        const double* c = cov_ + l;
+        Eigen::Matrix3d cov;
+        cov << c[0], c[8], c[16], c[8], c[24], c[32], c[16], c[32], c[40];
+        smallestEigenvector(cov, normal[l]);
+      }
+    }
+    MlsPlane plane;
+    for (int l = 0; l < size_; ++l) {
+      mlsPlane(x_[l].data(), y_[l].data(), z_[l].data(), k_[l], order, r2, centroid_[l], normal[l], plane);
+      if (plane.fit) {
+        fits.add(plane, index_[l]);
+        if (fits.full()) fits.solve(emit);
+      } else {
+        emit(index_[l], plane.mean);
+      }
+    }
+    size_ = 0;
+  }
+
+ private:
+  static float* grow(std::vector<float>& v, int n) {
+    if (v.size() < static_cast<std::size_t>(n) + 16) v.resize(static_cast<std::size_t>(n) + 16);
+    return v.data();
+  }
+  std::vector<float> x_[kLanes], y_[kLanes], z_[kLanes];
+  double cov_[6 * kLanes];
+  Eigen::Vector3d centroid_[kLanes];
+  int k_[kLanes];
+  int index_[kLanes];
+  int size_ = 0;
+};
+
 }  // namespace
 
 void mlsGrid(const Cloud& in, double radius, int order, Cloud& out) {
@@ -1079,7 +1304,7 @@ void mlsGrid(const Cloud& in, double radius, int order, Cloud& out) {
     zs[s2] = p.z;
   }
   const float r2 = static_cast<float>(radius * radius);
-  std::vector<float> cx, cy, cz, nx, ny, nz;
+  std::vector<float> cx, cy, cz;
   std::vector<Point> projected(n);
   std::vector<char> keep(n, 0);
   // Projection d of point idx (relative to it) -> projected[idx].
@@ -1088,7 +1313,7 @@ void mlsGrid(const Cloud& in, double radius, int order, Cloud& out) {
     projected[idx] = Point(static_cast<float>(p.x + d.x()), static_cast<float>(p.y + d.y()), static_cast<float>(p.z + d.z()));
     keep[idx] = 1;
   };
-  MlsPlane plane;
+  PlaneBatch planes;
   FitBatch fits;
   for (std::size_t ci = 0; ci < grid.cells(); ++ci) {
     const Eigen::Vector3i home = grid.cellCoord(static_cast<int>(ci));
@@ -1104,23 +1329,16 @@ void mlsGrid(const Cloud& in, double radius, int order, Cloud& out) {
         cz.insert(cz.end(), zs.begin() + grid.begin(c), zs.begin() + grid.end(c));
       }
     const int m = static_cast<int>(cx.size());
-    nx.resize(m + 16);
-    ny.resize(m + 16);
-    nz.resize(m + 16);
     for (int slot = grid.begin(static_cast<int>(ci)); slot < grid.end(static_cast<int>(ci)); ++slot) {
       const float qx = xs[slot], qy = ys[slot], qz = zs[slot];
-      const int k = neighboursWithin(cx.data(), cy.data(), cz.data(), m, qx, qy, qz, r2, nx.data(), ny.data(), nz.data());
-      const int idx = grid.point(slot);
+      const int k = neighboursWithin(cx.data(), cy.data(), cz.data(), m, qx, qy, qz, r2, planes.nextX(m),
+                                     planes.nextY(m), planes.nextZ(m));
       if (k < 3) continue;  // PCL drops a point with fewer than 3 neighbours
-      mlsPlane(nx.data(), ny.data(), nz.data(), k, order, radius * radius, plane);
-      if (plane.fit) {
-        fits.add(plane, idx);
-        if (fits.full()) fits.solve(emit);
-      } else {
-        emit(idx, plane.mean);
-      }
+      planes.add(k, grid.point(slot));
+      if (planes.full()) planes.solve(order, radius * radius, fits, emit);
     }
   }
+  if (!planes.empty()) planes.solve(order, radius * radius, fits, emit);
   if (!fits.empty()) fits.solve(emit);
   out.reserve(n);
   for (std::size_t i = 0; i < n; ++i)

@@ -21,6 +21,7 @@ from .annotate import annotate
 from .darknet_cfg import MODEL_NAMES, default_weights
 from .detect import DetectorConfig, detect
 from .height import HeightConfig, box_heights, scale_depth_to_image
+from .stamp_buffer import StampBuffer
 
 METHODS = {"yolov3-tiny": TreeDetection.METHOD_YOLOV3_TINY, "yolov3": TreeDetection.METHOD_YOLOV3}
 
@@ -47,6 +48,11 @@ class YoloDetectorNode:
         self.map_frame = rospy.get_param("~map_frame", "map")
         self.use_depth = bool(rospy.get_param("~use_depth", True))
         self.depth_max_age = float(rospy.get_param("~depth_max_age", 0.1))
+        self.depth_buffer = int(rospy.get_param("~depth_buffer", 10))
+        self.image_queue = int(rospy.get_param("~image_queue", 3))
+        if self.depth_buffer < 1 or self.image_queue < 1:
+            raise ValueError("depth_buffer (%d) and image_queue (%d) must be >= 1" % (self.depth_buffer,
+                                                                                    self.image_queue))
         self.tf_timeout = float(rospy.get_param("~tf_timeout", 0.05))
         self.min_image_side = int(rospy.get_param("~min_image_side", 32))
         self.publish_annotated = bool(rospy.get_param("~publish_annotated", True))
@@ -57,7 +63,7 @@ class YoloDetectorNode:
         self.lock = threading.Lock()
         self.runner, self.model_error, self.last_model_try = None, "not loaded yet", 0.0
         self.intr, self.info_frame = None, None
-        self.depth, self.depth_stamp = None, None
+        self.depths = StampBuffer(self.depth_buffer)
         self.tree_ids, self.tree_pos, self.trees_frame = None, None, None
         self.warned = set()
 
@@ -76,7 +82,8 @@ class YoloDetectorNode:
         if self.use_depth:
             rospy.Subscriber("camera/aligned_depth_to_color/image_raw", Image, self._on_depth, queue_size=1,
                              buff_size=2 ** 24)
-        rospy.Subscriber("camera/color/image_raw", Image, self._on_image, queue_size=1, buff_size=2 ** 24)
+        rospy.Subscriber("camera/color/image_raw", Image, self._on_image, queue_size=self.image_queue,
+                         buff_size=2 ** 24)
 
     # -- logging: once clearly, then throttled --------------------------------------------------
     def _problem(self, key, text, level="warn"):
@@ -132,18 +139,18 @@ class YoloDetectorNode:
             self._problem("depth_" + exc.kind, "aligned depth ignored: %s" % exc)
             return
         with self.lock:
-            self.depth, self.depth_stamp = d, msg.header.stamp
+            self.depths.add(msg.header.stamp.to_sec(), d)
         self._ok("depth_encoding")
         self._ok("depth_layout")
 
     def _depth_for(self, stamp, width, height):
         with self.lock:
-            d, ds = self.depth, self.depth_stamp
-        if d is None:
+            d, age = self.depths.nearest(stamp.to_sec(), self.depth_max_age)
+        if age is None:
             return None
-        if abs((ds - stamp).to_sec()) > self.depth_max_age:
-            self._problem("depth_age", "aligned depth is %.3f s from the colour image (> depth_max_age %.3f s): "
-                          "not used" % (abs((ds - stamp).to_sec()), self.depth_max_age))
+        if d is None:
+            self._problem("depth_age", "the nearest aligned depth is %.3f s from the colour image (> depth_max_age "
+                          "%.3f s): not used" % (age, self.depth_max_age))
             return None
         return scale_depth_to_image(d, width, height)
 

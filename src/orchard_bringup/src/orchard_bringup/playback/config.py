@@ -22,6 +22,7 @@ class PlaybackConfig:
     step: bool = True
     rate: float = 0.2
     settle: float = 0.05            # s wall
+    state_settle: float = 0.2       # s wall, after a /mission/recording switch or a latched topic
     reorder_window: float = 0.5     # s of bag time
     answer_timeout: float = 60.0    # s wall
     max_missed_answers: int = 3
@@ -74,6 +75,7 @@ class PlaybackConfig:
         self.plan_options().validate()
         checks = (("camera_pitch", self.camera_pitch, -90.0, 90.0), ("camera_height", self.camera_height, 0.0, 100.0),
                   ("rate", self.rate, 1e-3, 100.0), ("settle", self.settle, 0.0, 10.0),
+                  ("state_settle", self.state_settle, 0.0, 10.0),
                   ("reorder_window", self.reorder_window, 0.0, 60.0),
                   ("answer_timeout", self.answer_timeout, 0.1, 3600.0),
                   ("max_missed_answers", self.max_missed_answers, 1, 1000000),

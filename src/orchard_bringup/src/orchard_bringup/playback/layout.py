@@ -33,6 +33,8 @@ TF = "tf2_msgs/TFMessage"
 TREES_TOPIC = "/trees/map"                      # the mission's mapped trees (orchard_msgs/TreeArray)
 LATCHED_TOPICS = (TREES_TOPIC, "/sim/ground_truth/trees")
 FRAME_TRUTH_TOPIC = "/sim/ground_truth/frame"   # the simulator's per-frame truth: playback scores too
+GATE_TOPIC = "/mission/recording"               # the mission's recording gate (std_msgs/Bool): the frames it
+                                                #   opened for count, as they did live
 
 PCP, YOLO, MAPPER = "pcp", "yolo", "mapper"
 
@@ -104,6 +106,7 @@ class PlaybackPlan:
     consumers: Dict[str, Set[str]]    # bag topic -> detectors whose output depends on it
     triggers: Dict[str, str]          # bag topic -> detector answering one message of it
     redirects: Dict[str, str] = field(default_factory=dict)   # bag topic -> topic published (renamed or raw)
+    gate: bool = False                # the bag has the mission's recording gate: perception uses it
     warnings: List[str] = field(default_factory=list)
 
     def decode(self):
@@ -116,7 +119,8 @@ class PlaybackPlan:
                     aligned_depth=self.aligned_depth.describe() if self.aligned_depth else None,
                     pcp_input=self.pcp_input, pcp_topic=self.pcp_stream.describe(), depth_info=self.depth_info,
                     use_tf=self.use_tf, fixed_camera=self.fixed_camera, mapping=self.mapping,
-                    play_topics=self.play_topics, redirects=self.redirects, warnings=self.warnings)
+                    play_topics=self.play_topics, redirects=self.redirects, gate=self.gate,
+                    warnings=self.warnings)
 
 
 def _image_stream(info, raw, compressed_suffix, missing, label, out):
@@ -221,6 +225,9 @@ def make_plan(info, options):
             play.append(topic)
     if info.has(FRAME_TRUTH_TOPIC):
         play.append(FRAME_TRUTH_TOPIC)
+    gate = info.has(GATE_TOPIC)
+    if gate:
+        play.append(GATE_TOPIC)
     if use_tf and info.has(TF_TOPIC):
         play.append(TF_TOPIC)
     elif info.has(TF_TOPIC):
@@ -234,4 +241,4 @@ def make_plan(info, options):
     return PlaybackPlan(redirects={k: v for k, v in redirects.items() if k != v},layout=layout, color=color, color_info=color_info, aligned_depth=aligned,
                         pcp_input=pcp_input, pcp_stream=pcp_stream, depth_info=depth_info, use_tf=use_tf,
                         fixed_camera=not use_tf, mapping=mapping, play_topics=sorted(set(play)),
-                        consumers=consumers, triggers=triggers, warnings=warnings)
+                        consumers=consumers, triggers=triggers, gate=gate, warnings=warnings)

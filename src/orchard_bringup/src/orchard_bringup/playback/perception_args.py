@@ -24,7 +24,8 @@ def declared_args(launch_file):
 def perception_args(plan, cfg, declared, yolo_model="", yolo_weights=""):
     """[name:=value] for perception.launch; and the wanted args it does not declare."""
     wanted = dict(camera=cfg.camera.strip("/") or "camera", pcp_input=plan.pcp_input, map_frame=cfg.map_frame,
-                  output=cfg.output, source="bag", season=cfg.season)
+                  output=cfg.output, source="bag", season=cfg.season,
+                  gate=str(bool(getattr(plan, "gate", False))).lower())
     if yolo_model:
         wanted["yolo_model"] = yolo_model
     if yolo_weights:

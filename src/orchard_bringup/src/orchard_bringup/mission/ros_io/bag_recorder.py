@@ -4,18 +4,26 @@ Messages arrive as rospy.AnyMsg (no deserialisation; create the node's typed sub
 on; latched topics (/tf_static, ground truth, /trees/map) are kept and written when the first
 hover starts and again when they change. The bag is written as NAME.active and renamed to NAME
 by close(), which a shutdown hook calls too: a Ctrl-C leaves a closed, readable bag.
+
+The recording gate (/mission/recording, std_msgs/Bool) is written into the bag by the recorder
+itself at each switch (playback replays it, so the same frames count as live); recording goes on for
+a short tail after the gate closes, so a frame stamped inside the gate but delivered late is kept.
 """
 import os
 import threading
 
 import rosbag
 import rospy
+from std_msgs.msg import Bool
 
 DEFAULT_TOPICS = ["/camera/color/image_raw", "/camera/color/camera_info", "/camera/depth/image_rect_raw",
                   "/camera/depth/camera_info", "/camera/aligned_depth_to_color/image_raw",
                   "/camera/depth/color/points", "/tf", "/tf_static", "/odom", "/sim/ground_truth/frame",
-                  "/sim/ground_truth/trees", "/trees/map"]
+                  "/sim/ground_truth/trees", "/trees/map",
+                  # the live detections, beside the frames they answer (playback does not replay them)
+                  "/pcp/detections", "/yolo/detections"]
 LATCHED = {"/tf_static", "/sim/ground_truth/trees", "/trees/map"}
+GATE_TOPIC = "/mission/recording"
 
 
 class BagRecorder:
@@ -27,6 +35,7 @@ class BagRecorder:
         self.lock = threading.RLock()
         self.bag = None
         self.recording = False
+        self.tail_until = rospy.Time(0)
         self.counts = {}
         self.latched = {}
         self.closed = False
@@ -63,10 +72,12 @@ class BagRecorder:
                 self.latched[topic] = msg
                 if self.bag is not None:
                     self._write(topic, msg)
-            elif self.recording and self.bag is not None:
+            elif self.bag is not None and (self.recording or rospy.Time.now() <= self.tail_until):
                 self._write(topic, msg)
 
-    def set_recording(self, on):
+    def set_recording(self, on, tail=0.5):
+        """Gate on: open the bag (once) and record, then write the gate. Off: write the gate, record
+        `tail` s (ROS time) more."""
         self.start()
         with self.lock:
             if self.closed:
@@ -76,7 +87,11 @@ class BagRecorder:
                 self.bag = rosbag.Bag(self.active_path, "w")
                 for topic, msg in self.latched.items():
                     self._write(topic, msg)
+            if self.recording and not on:
+                self.tail_until = rospy.Time.now() + rospy.Duration(tail)
             self.recording = bool(on)
+            if self.bag is not None:
+                self._write(GATE_TOPIC, Bool(bool(on)))
 
     def close(self):
         """Closes the bag and renames it; returns the path or None when nothing was recorded."""
