@@ -29,6 +29,8 @@
     <arg name="depth" value="/$(arg camera)/depth/image_rect_raw"/>
     <arg name="camera_info" value="/$(arg camera)/depth/camera_info"/>
     <arg name="map_frame" value="$(arg map_frame)"/>
+    <!-- every recorded frame answered, live as on playback, when the CPU is busy -->
+    <arg name="queue_size" value="3"/>
   </include>
   <include file="$(find orchard_yolo)/launch/yolo_detector.launch">
     <arg name="model" value="$(arg yolo_model)"/>

@@ -13,6 +13,7 @@
   <arg name="camera_info" default="/camera/depth/camera_info"/>
   <arg name="map_frame" default="map"/>
   <arg name="respawn" default="false"/>
+  <arg name="queue_size" default="1" doc="input queue: 1 = always the newest frame; more = every frame of a burst answered"/>
 
   <group ns="$(arg ns)">
     <node pkg="nodelet" type="nodelet" name="pcp" output="screen" respawn="$(arg respawn)"
@@ -22,6 +23,7 @@
       <rosparam if="$(eval overlay != '')" command="load" file="$(arg overlay)"/>
       <param name="input" value="$(arg input)"/>
       <param name="map_frame" value="$(arg map_frame)"/>
+      <param name="queue_size" value="$(arg queue_size)"/>
       <remap from="points" to="$(arg points)"/>
       <remap from="depth" to="$(arg depth)"/>
       <remap from="camera_info" to="$(arg camera_info)"/>

@@ -13,6 +13,7 @@ use_depth: true             # (bool) subscribe to the aligned depth (stem-depth 
 depth_max_age: 0.1          # (float, s) max stamp difference between a colour image and the depth used with it
 depth_buffer: 10            # (int, >= 1) latest aligned depth images kept; each colour image takes the one of its
                             #   stamp (the detector lags ~0.2 s behind, "the latest" would be a later frame's)
+depth_wait: 0.3             # (float, s of wall time, >= 0) wait this long for the aligned depth of the image's stamp
 image_queue: 3              # (int, >= 1) colour images queued while the detector works: a burst of frames under
                             #   load is answered, not dropped (1 = always the newest, lowest latency)
 tf_timeout: 0.05            # (float, s of wall time) wait for the camera <- map transform at the image stamp

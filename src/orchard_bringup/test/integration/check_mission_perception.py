@@ -9,7 +9,8 @@ out of it) giving the live run's per-tree heights.
 Parameters: check_mission.py's, and ~pcp_trees_min (trees PCP must detect: the default world's two
 tallest middle-row trees cannot fit PCP's ROI from a 4 m lane, README), ~height_error_max_cm,
 ~deviation_max_m, ~replay_tolerance_m (PCP and fused per-tree heights), ~replay_tolerance_yolo_m
-(YOLO's: live, the detector may answer one frame more or fewer of a tree's ~20 under load),
+(YOLO's, and the fused height of a tree without a PCP view: one view more or fewer of a tree's
+~20, live on a busy CPU, moves YOLO's mean by centimetres),
 ~playback_timeout (s, wall).
 """
 import json
@@ -145,14 +146,19 @@ class MissionPerceptionTest(unittest.TestCase):
         self.assertEqual(len(result["images"]), len(self.report["plots"]) + n_examples, result["images"])
 
     def test_replay_gives_the_live_per_tree_heights(self):
+        """PCP's and the fused per-tree heights within ~replay_tolerance_m; a fused height without a PCP
+        view is YOLO's, held to YOLO's tolerance."""
         self.assertIsNotNone(self.live, "the live run wrote no perception.json")
         self.assertIsNotNone(self.replay, "playback.launch on mission.bag wrote no perception.json "
                                           "(%s)" % os.path.join(self.output, "playback.log"))
+        live_pcp = per_tree_heights(self.live, "pcp")
         for method in METHODS_REPLAYED:
             live, replay = per_tree_heights(self.live, method), per_tree_heights(self.replay, method)
             self.assertEqual(sorted(replay), sorted(live), method)
             for tree, height in live.items():
-                self.assertAlmostEqual(replay[tree], height, delta=self.replay_tolerance[method],
+                yolo_only = method == "fused" and tree not in live_pcp
+                tol = self.replay_tolerance["yolov3-tiny" if yolo_only else method]
+                self.assertAlmostEqual(replay[tree], height, delta=tol,
                                        msg="%s tree %d: live %.3f m, replay %.3f m" % (method, tree, height,
                                                                                       replay[tree]))
 

@@ -435,6 +435,122 @@ int distancesBelow(const float* xs, const float* ys, const float* zs, int n, flo
   return compactBelow(tmp.data(), n, t, out);
 }
 
+// A bitonic sorting network of 16 lanes (ascending): per stage, each lane's partner and the lanes
+// that keep the larger of the pair.
+struct SortStage {
+  std::array<int, 16> partner;
+  unsigned keep_max;
+};
+
+const std::array<SortStage, 10>& bitonicNetwork16() {
+  static const std::array<SortStage, 10> net = [] {
+    std::array<SortStage, 10> st{};
+    int t = 0;
+    for (int k = 2; k <= 16; k <<= 1)
+      for (int j = k >> 1; j > 0; j >>= 1, ++t) {
+        st[t].keep_max = 0;
+        for (int i = 0; i < 16; ++i) {
+          st[t].partner[i] = i ^ j;
+          if (((i & j) != 0) != ((i & k) != 0)) st[t].keep_max |= 1u << i;
+        }
+      }
+    return st;
+  }();
+  return net;
+}
+
+__attribute__((target("avx512f"))) __m512 sort16Avx512(__m512 v) {
+  for (const SortStage& s : bitonicNetwork16()) {
+    const __m512 p = _mm512_permutexvar_ps(_mm512_loadu_si512(s.partner.data()), v);
+    v = _mm512_mask_blend_ps(static_cast<__mmask16>(s.keep_max), _mm512_min_ps(v, p), _mm512_max_ps(v, p));
+  }
+  return v;
+}
+
+// How many of d[0..n) are <= a and <= b, in one pass.
+__attribute__((target("avx512f"))) void countBelow2Avx512(const float* d, int n, float a, float b, int& ca,
+                                                           int& cb) {
+  const __m512 va = _mm512_set1_ps(a), vb = _mm512_set1_ps(b);
+  ca = cb = 0;
+  for (int j = 0; j < n; j += 16) {
+    const __mmask16 live = n - j >= 16 ? static_cast<__mmask16>(0xFFFF) : static_cast<__mmask16>((1u << (n - j)) - 1u);
+    const __m512 v = _mm512_maskz_loadu_ps(live, d + j);
+    ca += __builtin_popcount(static_cast<unsigned>(_mm512_mask_cmp_ps_mask(live, v, va, _CMP_LE_OQ)));
+    cb += __builtin_popcount(static_cast<unsigned>(_mm512_mask_cmp_ps_mask(live, v, vb, _CMP_LE_OQ)));
+  }
+}
+
+// The sum of the square roots of the `want` smallest of d[0..n) (n >= want) and the largest of
+// them, exact and without moving the values: thresholds lo < hi are searched from `guess` (the
+// previous query's answer; counts grow ~ linearly with a squared radius on surfaces) until
+// count(<= lo) < want <= count(<= hi) with at most 16 values in (lo, hi]; those are sorted in one
+// register. False when no such bracket turns up in a few passes (many ties).
+__attribute__((target("avx512f"))) bool smallestSqrtSumAvx512(const float* d, int n, int want, float guess,
+                                                               float& kth, double& sum) {
+  float lo = -1.0f, hi = std::numeric_limits<float>::infinity();  // count(<= -1) = 0
+  int clo = 0, chi = n;
+  for (int iter = 0; iter < 6 && chi - clo > 16; ++iter) {
+    float a, b;
+    if (lo >= 0.0f && std::isfinite(hi)) {  // bracketed: interpolate the count linearly
+      const float per = (hi - lo) / static_cast<float>(chi - clo);
+      a = lo + per * static_cast<float>(want - 4 - clo);
+      b = lo + per * static_cast<float>(want + 4 - clo);
+    } else {
+      const float rho = std::isfinite(hi) ? static_cast<float>(chi) / hi
+                        : clo > 0         ? static_cast<float>(clo) / lo
+                                          : static_cast<float>(want) / guess;
+      a = static_cast<float>(want - 4) / rho;
+      b = static_cast<float>(want + 4) / rho;
+    }
+    int ca, cb;
+    countBelow2Avx512(d, n, a, b, ca, cb);
+    for (const auto& [t, c] : {std::pair<float, int>(a, ca), std::pair<float, int>(b, cb)}) {
+      if (c < want && t > lo) {
+        lo = t;
+        clo = c;
+      } else if (c >= want && t < hi) {
+        hi = t;
+        chi = c;
+      }
+    }
+  }
+  if (chi - clo > 16) return false;
+  const __m512 vlo = _mm512_set1_ps(lo), vhi = _mm512_set1_ps(hi);
+  __m512 acc = _mm512_setzero_ps();
+  alignas(64) float amb[32];
+  int na = 0;
+  for (int j = 0; j < n; j += 16) {
+    const __mmask16 live = n - j >= 16 ? static_cast<__mmask16>(0xFFFF) : static_cast<__mmask16>((1u << (n - j)) - 1u);
+    const __m512 v = _mm512_maskz_loadu_ps(live, d + j);
+    const __mmask16 below = _mm512_mask_cmp_ps_mask(live, v, vlo, _CMP_LE_OQ);
+    const __mmask16 between = _mm512_mask_cmp_ps_mask(live & ~below, v, vhi, _CMP_LE_OQ);
+    acc = _mm512_add_ps(acc, _mm512_maskz_sqrt_ps(below, v));
+    _mm512_storeu_ps(amb + na, _mm512_maskz_compress_ps(between, v));
+    na += __builtin_popcount(static_cast<unsigned>(between));
+  }
+  const int r = want - clo;  // 1 <= r <= na
+  const __m512 sorted = sort16Avx512(_mm512_mask_loadu_ps(_mm512_set1_ps(std::numeric_limits<float>::infinity()),
+                                                          static_cast<__mmask16>((1u << na) - 1u), amb));
+  acc = _mm512_add_ps(acc, _mm512_maskz_sqrt_ps(static_cast<__mmask16>((1u << r) - 1u), sorted));
+  _mm512_store_ps(amb, sorted);
+  kth = amb[r - 1];
+  sum = _mm512_reduce_add_ps(acc);
+  return true;
+}
+
+// The largest of the `want` smallest of d[0..n) (n >= want) and the sum of the square roots of
+// those `want` (buf: scratch).
+float smallestSqrtSum(const float* d, int n, int want, float& guess, std::vector<float>& buf, double& sum) {
+  float kth;
+  if (kHaveAvx512 && guess > 0.0f && smallestSqrtSumAvx512(d, n, want, guess, kth, sum)) {
+    guess = kth;
+    return kth;
+  }
+  kth = selectSmallestIn(d, n, want, guess, buf);
+  sum = sumSqrt(buf.data(), want);
+  return kth;
+}
+
 // selectSmallestIn on a prefilter: the values below a generous threshold (1.6 x the previous
 // query's answer, squared: ~1.26 x in distance) are packed first, so that the threshold search
 // runs on ~1.5 x `want` values instead of all candidates. When at least `want` values pass, the
@@ -532,6 +648,7 @@ void meanKnnDistances(const Cloud& in, int k, std::vector<float>& mean_distance,
       const Eigen::Vector3f a(qx - c0.x(), qy - c0.y(), qz - c0.z());
       const float face = std::min(a.minCoeff(), sz - a.maxCoeff());
       float kth = 0.0f;
+      double sum = 0.0;
       bool exact = true;
       while (true) {
         const int m = static_cast<int>(cx.size());
@@ -542,7 +659,7 @@ void meanKnnDistances(const Cloud& in, int k, std::vector<float>& mean_distance,
           pre.resize(static_cast<std::size_t>(m) + 16);
           const int c = distancesBelow(cx.data(), cy.data(), cz.data(), m, qx, qy, qz, guess * 1.6f, pre.data(), d2);
           if (c >= want) {
-            kth = selectSmallestIn(pre.data(), c, want, guess, buf);
+            kth = smallestSqrtSum(pre.data(), c, want, guess, buf, sum);
             const float bound = face + static_cast<float>(rings) * sz;
             if (kth <= bound * bound || all) break;
             if (rings >= kMaxRings) {
@@ -558,6 +675,7 @@ void meanKnnDistances(const Cloud& in, int k, std::vector<float>& mean_distance,
         squaredDistances(cx.data(), cy.data(), cz.data(), m, qx, qy, qz, d2.data());
         if (m >= want) {
           kth = selectSmallest(d2.data(), m, want, guess, buf, pre);
+          sum = sumSqrt(buf.data(), want);
           const float bound = face + static_cast<float>(rings) * sz;
           if (kth <= bound * bound || all) break;
         } else if (all) {
@@ -576,7 +694,7 @@ void meanKnnDistances(const Cloud& in, int k, std::vector<float>& mean_distance,
         continue;
       }
       // The query's own 0 is among the `want` values: the mean is over its k neighbours.
-      mean_distance[g.point(slot)] = static_cast<float>(sumSqrt(buf.data(), want) / k);
+      mean_distance[g.point(slot)] = static_cast<float>(sum / k);
     }
   }
 }

@@ -49,6 +49,7 @@ class YoloDetectorNode:
         self.use_depth = bool(rospy.get_param("~use_depth", True))
         self.depth_max_age = float(rospy.get_param("~depth_max_age", 0.1))
         self.depth_buffer = int(rospy.get_param("~depth_buffer", 10))
+        self.depth_wait = float(rospy.get_param("~depth_wait", 0.3))
         self.image_queue = int(rospy.get_param("~image_queue", 3))
         if self.depth_buffer < 1 or self.image_queue < 1:
             raise ValueError("depth_buffer (%d) and image_queue (%d) must be >= 1" % (self.depth_buffer,
@@ -144,8 +145,14 @@ class YoloDetectorNode:
         self._ok("depth_layout")
 
     def _depth_for(self, stamp, width, height):
-        with self.lock:
-            d, age = self.depths.nearest(stamp.to_sec(), self.depth_max_age)
+        # The image's own depth may still be on its way when the CPU is busy: wait for it (wall time).
+        deadline = time.monotonic() + self.depth_wait
+        while True:
+            with self.lock:
+                d, age = self.depths.nearest(stamp.to_sec(), self.depth_max_age)
+            if d is not None or time.monotonic() >= deadline:
+                break
+            time.sleep(0.005)
         if age is None:
             return None
         if d is None:
