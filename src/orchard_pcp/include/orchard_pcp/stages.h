@@ -14,6 +14,14 @@ namespace stages {
 
 using Clusters = std::vector<std::vector<int>>;
 
+// The horizontal axis across the view for the vertical `up` (unit): the camera's x without its
+// vertical part (its z for a camera looking straight down), normalised. Widths are measured on it.
+inline Eigen::Vector3f acrossAxis(const Eigen::Vector3f& up) {
+  Eigen::Vector3f across = Eigen::Vector3f::UnitX() - up * up.x();
+  if (across.norm() < 1e-3f) across = Eigen::Vector3f::UnitZ() - up * up.z();
+  return across.normalized();
+}
+
 // --- NaN removal and ROI (sec. 6) ---------------------------------------------------------
 // Largest |coordinate| of a valid point (m): anything farther is corrupt data.
 constexpr float kMaxCoordinate = 1.0e4f;

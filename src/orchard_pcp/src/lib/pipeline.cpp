@@ -136,10 +136,7 @@ namespace {
 // Measures one cluster and runs the checks of sec. 6 in the paper's order.
 void analyse(const Config& cfg, const Roi& roi, const Cloud& objects, const Result& res, TreeCluster& tc) {
   const Eigen::Vector3f u = res.up;
-  // Horizontal axis across the view: camera x without its vertical part.
-  Eigen::Vector3f across = Eigen::Vector3f::UnitX() - u * u.x();
-  if (across.norm() < 1e-3f) across = Eigen::Vector3f::UnitZ() - u * u.z();
-  across.normalize();
+  const Eigen::Vector3f across = stages::acrossAxis(u);
 
   tc.point_count = tc.indices.size();
   Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max()), hi = -lo;

@@ -35,9 +35,7 @@ int findRoot(std::vector<int>& parent, int i) {
 int mergeStackedClusters(const Cloud& objects, const Eigen::Vector3f& up, double gap, int min_points,
                          stages::Clusters& clusters) {
   const Eigen::Vector3f u = up.normalized();
-  Eigen::Vector3f across = Eigen::Vector3f::UnitX() - u * u.x();
-  if (across.norm() < 1e-3f) across = Eigen::Vector3f::UnitZ() - u * u.z();
-  across.normalize();
+  const Eigen::Vector3f across = stages::acrossAxis(u);
   const Eigen::Vector3f along = u.cross(across);
   const int n = static_cast<int>(clusters.size());
   std::vector<Extent> ext(n);

@@ -26,6 +26,14 @@ from .stamp_buffer import StampBuffer
 METHODS = {"yolov3-tiny": TreeDetection.METHOD_YOLOV3_TINY, "yolov3": TreeDetection.METHOD_YOLOV3}
 
 
+def wait_wall(ready, timeout, step=0.002):
+    """Polls ready() until it holds or `timeout` s of wall time pass (ROS time may stand still: a
+    stepped bag waits for this node's answer)."""
+    deadline = time.monotonic() + timeout
+    while not ready() and time.monotonic() < deadline:
+        time.sleep(step)
+
+
 def _param_block(ns, cls):
     """Dataclass from the private parameters under ns/ (the dataclass default for a missing key)."""
     values = {}
@@ -145,14 +153,12 @@ class YoloDetectorNode:
         self._ok("depth_layout")
 
     def _depth_for(self, stamp, width, height):
-        # The image's own depth may still be on its way when the CPU is busy: wait for it (wall time).
-        deadline = time.monotonic() + self.depth_wait
-        while True:
+        def nearest():
             with self.lock:
-                d, age = self.depths.nearest(stamp.to_sec(), self.depth_max_age)
-            if d is not None or time.monotonic() >= deadline:
-                break
-            time.sleep(0.005)
+                return self.depths.nearest(stamp.to_sec(), self.depth_max_age)
+        # The image's own depth may still be on its way when the CPU is busy: wait for it.
+        wait_wall(lambda: nearest()[0] is not None, self.depth_wait)
+        d, age = nearest()
         if age is None:
             return None
         if d is None:
@@ -168,9 +174,7 @@ class YoloDetectorNode:
             return None, None, None
         # Wait for the transform in wall time: tf2's own timeout sleeps in ROS time, which never
         # advances while a stepped bag (playback) waits for this very answer.
-        deadline = time.monotonic() + self.tf_timeout
-        while not self.tf_buffer.can_transform(frame, tframe, stamp) and time.monotonic() < deadline:
-            time.sleep(0.002)
+        wait_wall(lambda: self.tf_buffer.can_transform(frame, tframe, stamp), self.tf_timeout)
         try:
             t = self.tf_buffer.lookup_transform(frame, tframe, stamp)
         except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException) as exc:

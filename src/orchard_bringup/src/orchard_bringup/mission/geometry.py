@@ -3,6 +3,9 @@ import math
 from dataclasses import dataclass
 from typing import List, Optional, Sequence
 
+# A localised tree is orchard_mapping's record (what tree_localisation returns): id, x, y, row, height.
+from orchard_mapping.evaluation import TreeXY as TreeEstimate  # noqa: F401 (re-exported)
+
 
 @dataclass
 class Pose:
@@ -16,15 +19,6 @@ class Pose:
 
     def xyz(self):
         return (self.x, self.y, self.z)
-
-
-@dataclass
-class TreeEstimate:
-    id: int
-    x: float
-    y: float
-    row: int = -1
-    height: float = float("nan")
 
 
 def angle_diff(a, b):

@@ -18,7 +18,7 @@ from orchard_mapping import evaluation
 from orchard_mapping import mission_flight as mf
 
 from ..executive import ScoutResult
-from ..geometry import Pose, TreeEstimate
+from ..geometry import Pose
 from ..planning import PlanReply
 
 NAME = "[mission]"
@@ -90,7 +90,7 @@ class RosPorts:
         rospy.loginfo("%s localisation: %d found, %d missed, %d spurious, max deviation %s m", NAME, final.found,
                       final.missed, final.spurious, mf.fmt(final.max_deviation_m))
         return ScoutResult(
-            trees=[TreeEstimate(t.id, t.x, t.y, t.row, t.height) for t in estimates],
+            trees=estimates,
             collection_waypoints=[pose_of(p) for p in out.loc.collection_waypoints.poses],
             scouting_waypoints=[pose_of(p) for p in out.scouting_poses],
             lane_waypoints=[pose_of(p) for p in out.lane_poses] if out.lane_flown else [],
