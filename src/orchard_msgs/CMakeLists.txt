@@ -6,7 +6,7 @@ find_package(catkin REQUIRED COMPONENTS message_generation ${MSG_DEPS})
 
 add_message_files(FILES
   Tree.msg TreeArray.msg TreeDetection.msg TreeDetectionArray.msg Octomap.msg
-  TreeBox.msg FrameTruth.msg CollisionEvent.msg)
+  TreeBox.msg FrameTruth.msg CollisionEvent.msg RecordingGate.msg)
 add_service_files(FILES
   GetScoutingWaypoints.srv LocaliseTrees.srv PlanPath.srv SaveMap.srv ResetMap.srv)
 add_action_files(FILES FlyTo.action)

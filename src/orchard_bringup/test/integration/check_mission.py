@@ -17,7 +17,8 @@ import unittest
 import rosbag
 import rospy
 import rostest
-from std_msgs.msg import Bool, Int32, String
+from orchard_msgs.msg import RecordingGate
+from std_msgs.msg import Int32, String
 
 from orchard_bringup.mission.geometry import Pose, trees_covered
 
@@ -42,7 +43,7 @@ class MissionTest(unittest.TestCase):
         cls.hfov = float(rospy.get_param("~hfov_deg", 87.0))
         cls.recording_seen = []
         cls.waypoint_ids = set()
-        rospy.Subscriber("/mission/recording", Bool, lambda m: cls.recording_seen.append(m.data))
+        rospy.Subscriber("/mission/recording", RecordingGate, lambda m: cls.recording_seen.append(m))
         rospy.Subscriber("/mission/waypoint", Int32, lambda m: cls.waypoint_ids.add(m.data))
         states = []
         rospy.Subscriber("/mission/state", String, lambda m: states.append(m.data))
@@ -133,7 +134,11 @@ class MissionTest(unittest.TestCase):
         self.assertLessEqual(loc["max_deviation_m"], 0.05, loc)  # the paper's figure (sec. 8)
 
     def test_recording_topics(self):
-        self.assertIn(True, self.recording_seen)
+        on = [m for m in self.recording_seen if m.recording]
+        self.assertTrue(on, "no /mission/recording switch to true")
+        self.assertTrue(all(m.header.stamp.to_sec() > 0 for m in on), "a recording switch without a stamp")
+        stamps = [m.header.stamp.to_sec() for m in self.recording_seen]
+        self.assertEqual(stamps, sorted(stamps), "recording switches out of time order")
         visited_ids = {w["tree_id"] for w in self.mission["waypoints"] if w["status"] == "visited"}
         self.assertTrue(visited_ids <= self.waypoint_ids | {-1}, (visited_ids, self.waypoint_ids))
 

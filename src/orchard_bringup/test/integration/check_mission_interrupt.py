@@ -16,7 +16,7 @@ import rosbag
 import rosnode
 import rospy
 import rostest
-from std_msgs.msg import Bool
+from orchard_msgs.msg import RecordingGate
 
 
 class MissionInterruptTest(unittest.TestCase):
@@ -27,7 +27,7 @@ class MissionInterruptTest(unittest.TestCase):
         timeout = float(rospy.get_param("~timeout", 1200.0))
         started = time.time()
         recording = threading.Event()
-        rospy.Subscriber("/mission/recording", Bool, lambda m: recording.set() if m.data else None)
+        rospy.Subscriber("/mission/recording", RecordingGate, lambda m: recording.set() if m.recording else None)
         cls.recorded = recording.wait(timeout)
         rospy.sleep(1.0)   # a few frames into the bag (sim time)
         cls.killed = rosnode.kill_nodes(["/mission"])

@@ -115,6 +115,17 @@ def test_gate_closed_frames_do_not_count():
     assert s.stats["pcp"].frames == 1 and s.gated_frames == 2
 
 
+def test_a_frame_delivered_after_the_gate_closed_counts_by_its_stamp():
+    """The gate is a step function of the switches' stamps, not of when frames arrive."""
+    s = FusionSession(FusionConfig(), use_gate=True)
+    T = T_map_camera(1.5)
+    s.set_gate(2.0, True)
+    s.set_gate(3.0, False)
+    s.add_pcp(pcp_frame(2.9, T, TREES))          # late: stamped inside the gate
+    s.add_pcp(pcp_frame(3.0, T, TREES))          # at the closing switch: out
+    assert s.stats["pcp"].frames == 1 and s.gated_frames == 1
+
+
 def test_tree_gate_without_camera_info():
     s = FusionSession(FusionConfig(), use_gate=False)
     s.set_map(TREES)

@@ -119,22 +119,39 @@ def test_mission_bag_with_its_own_tree_map_is_not_mapped_again(tmp_path):
     assert forced.mapping and "/trees/map" not in forced.play_topics
 
 
+def _gate(on, stamp):
+    from orchard_msgs.msg import RecordingGate
+    msg = RecordingGate(recording=on, tree_id=3 if on else -1)
+    msg.header.stamp = rospy.Time(stamp)
+    return msg
+
+
 def test_mission_recording_gate_is_replayed():
     """The mission writes its recording gate into the bag: playback plays it and perception uses it."""
     import tempfile
-    from std_msgs.msg import Bool
     from orchard_bringup.playback.config import PlaybackConfig
     from orchard_bringup.playback.perception_args import perception_args
     with tempfile.TemporaryDirectory() as tmp:
         path = write_bag(os.path.join(tmp, "m.bag"), tf=True, cloud=True)
         assert not make_plan(inspect_bag(path), PlanOptions()).gate
         with rosbag.Bag(path, "a") as bag:
-            bag.write("/mission/recording", Bool(True), rospy.Time(1))
-            bag.write("/mission/recording", Bool(False), rospy.Time(9))
+            bag.write("/mission/recording", _gate(True, 1), rospy.Time(1))
+            bag.write("/mission/recording", _gate(False, 9), rospy.Time(9))
         plan = make_plan(inspect_bag(path), PlanOptions())
         assert plan.gate and "/mission/recording" in plan.play_topics
         args, _ = perception_args(plan, PlaybackConfig(bag=path, output=tmp), {"gate", "source"})
         assert args == ["gate:=true", "source:=bag"]
+
+
+def test_an_unstamped_gate_of_an_older_bag_is_not_played_and_says_so(tmp_path):
+    """A std_msgs/Bool gate has only its arrival time: not played, every frame counts, a warning."""
+    from std_msgs.msg import Bool
+    path = write_bag(str(tmp_path / "old.bag"), tf=True, cloud=True)
+    with rosbag.Bag(path, "a") as bag:
+        bag.write("/mission/recording", Bool(True), rospy.Time(1))
+    plan = make_plan(inspect_bag(path), PlanOptions())
+    assert not plan.gate and "/mission/recording" not in plan.play_topics
+    assert any("std_msgs/Bool" in w and "every frame counts" in w for w in plan.warnings), plan.warnings
 
 
 def test_use_tf_false_on_a_tf_bag_fixes_the_camera_and_drops_tf(tmp_path):

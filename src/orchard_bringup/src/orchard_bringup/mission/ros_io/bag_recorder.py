@@ -5,16 +5,17 @@ on; latched topics (/tf_static, ground truth, /trees/map) are kept and written w
 hover starts and again when they change. The bag is written as NAME.active and renamed to NAME
 by close(), which a shutdown hook calls too: a Ctrl-C leaves a closed, readable bag.
 
-The recording gate (/mission/recording, std_msgs/Bool) is written into the bag by the recorder
-itself at each switch (playback replays it, so the same frames count as live); recording goes on for
-a short tail after the gate closes, so a frame stamped inside the gate but delivered late is kept.
+The recording gate (/mission/recording, orchard_msgs/RecordingGate, stamped at the switch) is
+written into the bag by the recorder itself at each switch (playback replays it, and tree_fusion
+compares its stamp with each frame's, so the same frames count as live); recording goes on for a
+short tail after the gate closes, so a frame stamped inside the gate but delivered late is kept.
 """
 import os
 import threading
 
 import rosbag
 import rospy
-from std_msgs.msg import Bool
+from orchard_msgs.msg import RecordingGate
 
 DEFAULT_TOPICS = ["/camera/color/image_raw", "/camera/color/camera_info", "/camera/depth/image_rect_raw",
                   "/camera/depth/camera_info", "/camera/aligned_depth_to_color/image_raw",
@@ -24,6 +25,13 @@ DEFAULT_TOPICS = ["/camera/color/image_raw", "/camera/color/camera_info", "/came
                   "/pcp/detections", "/yolo/detections"]
 LATCHED = {"/tf_static", "/sim/ground_truth/trees", "/trees/map"}
 GATE_TOPIC = "/mission/recording"
+
+
+def gate_message(on, tree_id=-1):
+    """The gate switch now: stamped, so a subscriber or a replay places it exactly in time."""
+    msg = RecordingGate(recording=bool(on), tree_id=int(tree_id) if on else -1)
+    msg.header.stamp = rospy.Time.now()
+    return msg
 
 
 class BagRecorder:
@@ -75,9 +83,10 @@ class BagRecorder:
             elif self.bag is not None and (self.recording or rospy.Time.now() <= self.tail_until):
                 self._write(topic, msg)
 
-    def set_recording(self, on, tail=0.5):
-        """Gate on: open the bag (once) and record, then write the gate. Off: write the gate, record
-        `tail` s (ROS time) more."""
+    def set_recording(self, on, tail=0.5, gate=None):
+        """Gate on: open the bag (once) and record, then write the gate (``gate``: the
+        RecordingGate published, default one stamped now). Off: write the gate, record `tail` s
+        (ROS time) more."""
         self.start()
         with self.lock:
             if self.closed:
@@ -91,7 +100,7 @@ class BagRecorder:
                 self.tail_until = rospy.Time.now() + rospy.Duration(tail)
             self.recording = bool(on)
             if self.bag is not None:
-                self._write(GATE_TOPIC, Bool(bool(on)))
+                self._write(GATE_TOPIC, gate if gate is not None else gate_message(on))
 
     def close(self):
         """Closes the bag and renames it; returns the path or None when nothing was recorded."""

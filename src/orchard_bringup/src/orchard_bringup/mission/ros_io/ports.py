@@ -8,10 +8,10 @@ import time
 
 import rospy
 from geometry_msgs.msg import PoseStamped
-from orchard_msgs.msg import TreeArray
+from orchard_msgs.msg import RecordingGate, TreeArray
 from orchard_msgs.srv import PlanPath, PlanPathRequest
 from sensor_msgs.msg import PointCloud2
-from std_msgs.msg import Bool, Int32
+from std_msgs.msg import Int32
 from std_srvs.srv import SetBool, Trigger
 
 from orchard_mapping import evaluation
@@ -20,6 +20,7 @@ from orchard_mapping import mission_flight as mf
 from ..executive import ScoutResult
 from ..geometry import Pose
 from ..planning import PlanReply
+from .bag_recorder import gate_message
 
 NAME = "[mission]"
 WORLD_KEYS = ("rows", "trees_per_row", "row_spacing", "tree_spacing", "row_angle", "missing", "height_min",
@@ -49,9 +50,9 @@ class RosPorts:
                                           goal_timeout=float(params.get("goal_timeout", 120.0)), name=NAME)
         self.truth_latest = mf.Latest("/sim/ground_truth/trees", TreeArray)
         self.centers = mf.Latest("/octomap_point_cloud_centers", PointCloud2)
-        self.pub_recording = rospy.Publisher("/mission/recording", Bool, queue_size=1, latch=True)
+        self.pub_recording = rospy.Publisher("/mission/recording", RecordingGate, queue_size=1, latch=True)
         self.pub_waypoint = rospy.Publisher("/mission/waypoint", Int32, queue_size=1, latch=True)
-        self.pub_recording.publish(Bool(False))
+        self.pub_recording.publish(gate_message(False))
         self.pub_waypoint.publish(Int32(-1))
         self._truth_msg = None
         self._home = None
@@ -145,9 +146,10 @@ class RosPorts:
             rospy.logwarn("%s camera/enable %s failed: %s", NAME, on, exc)
 
     def recording(self, on, tree_id):
-        self.recorder.set_recording(on)
-        self.pub_waypoint.publish(Int32(int(tree_id) if on else -1))
-        self.pub_recording.publish(Bool(bool(on)))
+        gate = gate_message(on, tree_id)
+        self.recorder.set_recording(on, gate=gate)
+        self.pub_waypoint.publish(Int32(gate.tree_id))
+        self.pub_recording.publish(gate)
 
     def land(self):
         res = rospy.ServiceProxy("/drone/land", Trigger)()
