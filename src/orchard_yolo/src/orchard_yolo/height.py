@@ -8,7 +8,10 @@ Two estimates per box, both reported:
   nearest to the box's centre column; its depth along the optical axis is the distance. Without a
   map (or when no mapped tree falls in the box) the distance comes from the aligned depth below.
 * **depth**: the same relation with the distance = median of the valid aligned depth inside the
-  box's stem region (a central strip of the box's lower part, ``HeightConfig.stem_*``).
+  box's stem region (a central strip of the box's lower part, ``HeightConfig.stem_*``). When a
+  mapped tree matched the box, a stem depth farther than ``depth_map_agreement`` from the mapped
+  stem's is not this tree's (a tree of the row behind, beyond the depth range, seen through a gap:
+  the strip holds the near row's crowns) and the depth estimate is NaN.
 
 The crown width follows from the box width and fx the same way (NaN for a box cut at the left or
 right border).
@@ -43,6 +46,8 @@ class HeightConfig:
     map_match_margin: float = 0.1    # fraction of the box width a mapped stem may lie outside the box
     map_match_depth_band: float = 1.0  # m: only stems this close to the nearest one in the box column
     #                                  (the visible row; rows behind project into the same column)
+    depth_map_agreement: float = 0.5   # m: stem depth vs the matched mapped stem's depth; farther: not
+    #                                  this tree's depth, NaN (0: no check)
 
     def validate(self):
         if not 0 <= self.stem_x_min < self.stem_x_max <= 1 or not 0 <= self.stem_y_min < self.stem_y_max <= 1:
@@ -53,8 +58,10 @@ class HeightConfig:
             raise HeightConfigError("min_depth_pixels = %r: must be >= 1" % self.min_depth_pixels)
         if not 0 <= self.depth_min < self.depth_max:
             raise HeightConfigError("depth_min < depth_max needed (%r, %r)" % (self.depth_min, self.depth_max))
-        if self.border_px < 0 or self.map_match_margin < 0 or self.map_match_depth_band < 0:
-            raise HeightConfigError("border_px, map_match_margin and map_match_depth_band must be >= 0")
+        if self.border_px < 0 or self.map_match_margin < 0 or self.map_match_depth_band < 0 \
+                or not self.depth_map_agreement >= 0:
+            raise HeightConfigError("border_px, map_match_margin, map_match_depth_band and depth_map_agreement "
+                                    "must be >= 0")
         return self
 
     @classmethod
@@ -181,6 +188,9 @@ def box_heights(box, intr, cfg, depth_m=None, T_camera_map=None, tree_ids=None, 
     if intr is not None:
         tid, d_map = match_mapped_tree(box, intr, T_camera_map, tree_ids, tree_positions, cfg.map_match_margin,
                                        cfg.map_match_depth_band)
+    if math.isfinite(d_map) and math.isfinite(d_depth) and cfg.depth_map_agreement > 0 \
+            and abs(d_depth - d_map) > cfg.depth_map_agreement:
+        d_depth = NAN          # the strip sees what stands in front of (or behind) the mapped stem
     if math.isfinite(d_map):
         d_paper, source = d_map, "map"
     elif math.isfinite(d_depth):

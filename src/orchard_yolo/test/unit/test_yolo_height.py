@@ -77,3 +77,21 @@ def test_box_heights_map_then_depth_fallback():
     assert math.isnan(b.height_paper) and not b.full_box
     b = box_heights(box, None, cfg, depth)          # no camera_info
     assert math.isnan(b.height_paper) and b.distance_depth == pytest.approx(2.9)
+
+
+def test_a_stem_depth_that_is_not_the_mapped_trees_gives_no_depth_height():
+    """A tree of the row behind seen through a gap: the stem strip holds the near row (2.3 m), the
+    mapped stem is at 6.7 m. The paper's height stands; the depth one is NaN, not 0.34 x short."""
+    cfg = HeightConfig()
+    ids, trees = np.array([10]), np.array([[6.7, 0.0, 0.0]])
+    box = (250, 140, 390, 340)
+    near_row = np.full((480, 640), 2.3, np.float32)
+    b = box_heights(box, INTR, cfg, near_row, T_CAM_MAP, ids, trees)
+    assert b.tree_id == 10 and b.height_paper == pytest.approx(200 * 6.7 / 500)
+    assert math.isnan(b.distance_depth) and math.isnan(b.height_depth) and math.isnan(b.width_depth)
+    b = box_heights(box, INTR, HeightConfig(depth_map_agreement=0.0), near_row, T_CAM_MAP, ids, trees)
+    assert b.height_depth == pytest.approx(200 * 2.3 / 500)     # the check off: the old answer
+    b = box_heights(box, INTR, cfg, np.full((480, 640), 6.5, np.float32), T_CAM_MAP, ids, trees)
+    assert b.height_depth == pytest.approx(200 * 6.5 / 500)     # within 0.5 m: the tree's own depth
+    with pytest.raises(HeightConfigError, match="depth_map_agreement"):
+        HeightConfig(depth_map_agreement=-1.0).validate()
