@@ -15,8 +15,9 @@ fusion:                            # per-tree fusion (beyond the paper)
   sigma_floor_yolo: 0.25           # (float, m, (0, 10]) the same for YOLO: the floor stands for the method's error,
                                    #   bias included, which its own scatter does not show (paper table 2: tiny
                                    #   28.2 +- 17.7 cm; fusion.test: +28 cm bias, 7 cm scatter)
-  outlier_mad_k: 3.0               # (float, -, [0, 100]) per tree and method, views beyond k x 1.4826 MAD of the
-                                   #   median are dropped (3 views or more); 0 keeps all
+  outlier_mad_k: 3.0               # (float, -, [0, 100]) per tree and method, views beyond k x max(1.4826 MAD, the
+                                   #   method's sigma floor above; heights only) of the median are dropped (3 views or
+                                   #   more); 0 keeps all. The floor keeps a tight group from cutting another whole
   yolo_height: paper               # (str, paper|depth) YOLO height of the tree: paper = /yolo/detections (box x
                                    #   map distance / fy, sec. 8.1), depth = /yolo/detections_depth (stem depth)
 

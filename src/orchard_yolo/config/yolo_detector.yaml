@@ -45,6 +45,8 @@ height:                     # orchard_yolo.height.HeightConfig (sec. 8.1: height
   map_match_margin: 0.1     # (float, fraction of the box width) a mapped stem may project this far outside the box
   map_match_depth_band: 1.0 # (float, m, >= 0) only stems this close to the nearest one in the box column match:
                             #   the visible row (rows behind, seen through the lane, project into the same column)
+  map_match_required: true  # (bool) with a map, a box no mapped stem projects into gets no height or width (a crown
+                            #   cut by the image side, its stem out of view; its depth is the crown's near side)
   depth_map_agreement: 0.5  # (float, m, >= 0) a stem depth farther than this from the matched mapped stem's is not
                             #   the tree's (a row behind seen through a gap: the near row's crowns): depth height
                             #   NaN; 0: no check

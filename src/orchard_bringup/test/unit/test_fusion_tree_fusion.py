@@ -6,6 +6,19 @@ import pytest
 from orchard_bringup.fusion.tree_fusion import fuse, method_stats, robust_values, tree_estimates
 
 
+def test_the_cut_keeps_two_groups_of_views_whole_above_the_floor():
+    """Two lanes' views of one tree, 6 and 5: without a floor the tight group's MAD drops the other
+    group whole (one view more and nothing is dropped: the mean jumps); with the method's floor both
+    stay, and one view more or less moves the mean by centimetres."""
+    views = [2.545, 2.551, 2.539, 2.544, 2.546, 2.571] + [3.088, 3.076, 3.095, 3.074, 3.072]
+    assert robust_values(views, 3.0)[1] == 5
+    kept, dropped = robust_values(views, 3.0, floor=0.25)
+    assert dropped == 0 and len(kept) == 11
+    with_one_more = method_stats(views + [3.076], 3.0, 0.25)["mean"]
+    assert abs(with_one_more - method_stats(views, 3.0, 0.25)["mean"]) < 0.03
+    assert robust_values([2.0, 2.02, 1.98, 2.01, 1.3], 3.0, floor=0.05)[1] == 1    # a stray view still goes
+
+
 def test_method_stats_mean_std_n():
     s = method_stats([2.0, 2.2, float("nan"), 2.4])
     assert s["n"] == 3 and s["mean"] == pytest.approx(2.2) and s["std"] == pytest.approx(0.2)

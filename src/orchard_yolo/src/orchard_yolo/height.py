@@ -6,7 +6,9 @@ Two estimates per box, both reported:
   paper uses, with the distance from the drone to the tree taken "from the drone position and
   estimated tree position": the mapped tree (``/trees/map``) whose stem projects into the box,
   nearest to the box's centre column; its depth along the optical axis is the distance. Without a
-  map (or when no mapped tree falls in the box) the distance comes from the aligned depth below.
+  map the distance comes from the aligned depth below. With a map, a box that no mapped stem
+  projects into has no height (``map_match_required``): it holds part of a tree whose stem is out of
+  the image (a crown cut by the image side) or no tree, and its depth is a crown's near side.
 * **depth**: the same relation with the distance = median of the valid aligned depth inside the
   box's stem region (a central strip of the box's lower part, ``HeightConfig.stem_*``). When a
   mapped tree matched the box, a stem depth farther than ``depth_map_agreement`` from the mapped
@@ -46,6 +48,7 @@ class HeightConfig:
     map_match_margin: float = 0.1    # fraction of the box width a mapped stem may lie outside the box
     map_match_depth_band: float = 1.0  # m: only stems this close to the nearest one in the box column
     #                                  (the visible row; rows behind project into the same column)
+    map_match_required: bool = True    # with a map, NaN heights for a box no mapped stem projects into
     depth_map_agreement: float = 0.5   # m: stem depth vs the matched mapped stem's depth; farther: not
     #                                  this tree's depth, NaN (0: no check)
 
@@ -197,17 +200,20 @@ def box_heights(box, intr, cfg, depth_m=None, T_camera_map=None, tree_ids=None, 
         d_paper, source = d_depth, "depth"
     else:
         d_paper, source = NAN, "none"
+    # a mapped orchard, yet no stem in this box: not a whole tree
+    unmatched = cfg.map_match_required and tid < 0 and T_camera_map is not None and tree_positions is not None \
+        and len(tree_positions) > 0
     box_h = float(box[3] - box[1])
     if intr is None:
         return BoxHeight(NAN, d_paper, source, NAN, d_depth, tid, (NAN, NAN, NAN), full)
-    hp = pinhole_height(box_h, d_paper, intr.fy) if full else NAN
-    hd = pinhole_height(box_h, d_depth, intr.fy) if full else NAN
+    hp = pinhole_height(box_h, d_paper, intr.fy) if full and not unmatched else NAN
+    hd = pinhole_height(box_h, d_depth, intr.fy) if full and not unmatched else NAN
     if math.isfinite(d_paper):
         uc, vc = 0.5 * (box[0] + box[2]), 0.5 * (box[1] + box[3])
         pos = ((uc - intr.cx) * d_paper / intr.fx, (vc - intr.cy) * d_paper / intr.fy, d_paper)
     else:
         pos = (NAN, NAN, NAN)
     box_w = float(box[2] - box[0])
-    wp = pinhole_height(box_w, d_paper, intr.fx) if full_w else NAN
-    wd = pinhole_height(box_w, d_depth, intr.fx) if full_w else NAN
+    wp = pinhole_height(box_w, d_paper, intr.fx) if full_w and not unmatched else NAN
+    wd = pinhole_height(box_w, d_depth, intr.fx) if full_w and not unmatched else NAN
     return BoxHeight(hp, d_paper, source, hd, d_depth, tid, tuple(float(v) for v in pos), full, wp, wd)

@@ -79,6 +79,23 @@ def test_box_heights_map_then_depth_fallback():
     assert math.isnan(b.height_paper) and b.distance_depth == pytest.approx(2.9)
 
 
+def test_with_a_map_a_box_no_mapped_stem_projects_into_has_no_height():
+    """A crown cut by the image side, its stem out of the image: no whole tree, no height; the box
+    is still located (by its depth) and the check can be turned off."""
+    cfg = HeightConfig()
+    ids, trees = np.array([7]), np.array([[3.0, 0.0, 0.0]])     # projects to the image centre
+    side_box = (560, 170, 638, 460)
+    depth = np.full((480, 640), 2.6, np.float32)
+    b = box_heights(side_box, INTR, cfg, depth, T_CAM_MAP, ids, trees)
+    assert b.tree_id == -1 and b.distance_source == "depth"
+    assert math.isnan(b.height_paper) and math.isnan(b.height_depth) and math.isnan(b.width_paper)
+    assert b.position[2] == pytest.approx(2.6)
+    b = box_heights(side_box, INTR, HeightConfig(map_match_required=False), depth, T_CAM_MAP, ids, trees)
+    assert b.height_paper == pytest.approx(290 * 2.6 / 500)
+    b = box_heights(side_box, INTR, cfg, depth)                # no map at all: the depth distance serves
+    assert b.height_paper == pytest.approx(290 * 2.6 / 500)
+
+
 def test_a_stem_depth_that_is_not_the_mapped_trees_gives_no_depth_height():
     """A tree of the row behind seen through a gap: the stem strip holds the near row (2.3 m), the
     mapped stem is at 6.7 m. The paper's height stands; the depth one is NaN, not 0.34 x short."""

@@ -19,7 +19,7 @@ from .association import leader_cluster, nearest_tree
 from .fused_detector import fused_detection, gate_by_projection, gate_by_tree
 from .geometry import invert, to_map
 from .records import DetectionFrame, finite
-from .tree_fusion import QUANTITIES, fuse, method_stats
+from .tree_fusion import QUANTITIES, cut_floors, fuse, method_stats
 
 PCP = "pcp"
 FUSED = "fused"
@@ -396,7 +396,9 @@ class FusionSession:
                         per.setdefault(m["method"], []).append(float(v))
                     if q == "height" and m["method"] != PCP and finite(m["alt"]):
                         per.setdefault("%s/%s" % (m["method"], alt_name), []).append(float(m["alt"]))
-                stats = {name: method_stats(v, k_mad) for name, v in sorted(per.items())}
+                cut = cut_floors(q, floors)
+                stats = {name: method_stats(v, k_mad, cut.get(name.split("/")[0], 0.0))
+                         for name, v in sorted(per.items())}
                 # Fused: PCP views the fused detector confirmed + every YOLO view (module docstring).
                 fuse_in = {}
                 conf = [float(m["values"][q]) for m in members
@@ -407,7 +409,7 @@ class FusionSession:
                     if name in per:
                         fuse_in[name] = per[name]
                 if fuse_in:
-                    stats[FUSED] = fuse(fuse_in, floors, k_mad)
+                    stats[FUSED] = fuse(fuse_in, floors, k_mad, cut)
                 entry[q] = stats
             entry["n_views"] = len(members)
             out.append(entry)
