@@ -146,18 +146,23 @@ class MissionPerceptionTest(unittest.TestCase):
         self.assertEqual(len(result["images"]), len(self.report["plots"]) + n_examples, result["images"])
 
     def test_replay_gives_the_live_per_tree_heights(self):
-        """PCP's and the fused per-tree heights within ~replay_tolerance_m; a fused height without a PCP
-        view is YOLO's, held to YOLO's tolerance."""
+        """PCP's and the fused per-tree heights within ~replay_tolerance_m; YOLO's too when the live
+        YOLO answered as many frames as the replayed one, else (a frame skipped live under load)
+        YOLO and a fused height without a PCP view within ~replay_tolerance_yolo_m."""
         self.assertIsNotNone(self.live, "the live run wrote no perception.json")
         self.assertIsNotNone(self.replay, "playback.launch on mission.bag wrote no perception.json "
                                           "(%s)" % os.path.join(self.output, "playback.log"))
+        frames = [doc["methods"]["yolov3-tiny"].get("frames") for doc in (self.live, self.replay)]
+        yolo_tol = self.replay_tolerance["pcp"] if frames[0] == frames[1] else self.replay_tolerance["yolov3-tiny"]
+        rospy.loginfo("[check_mission_perception] YOLO frames live / replayed: %s / %s: YOLO held to %.2f m",
+                      frames[0], frames[1], yolo_tol)
         live_pcp = per_tree_heights(self.live, "pcp")
         for method in METHODS_REPLAYED:
             live, replay = per_tree_heights(self.live, method), per_tree_heights(self.replay, method)
             self.assertEqual(sorted(replay), sorted(live), method)
             for tree, height in live.items():
                 yolo_only = method == "fused" and tree not in live_pcp
-                tol = self.replay_tolerance["yolov3-tiny" if yolo_only else method]
+                tol = yolo_tol if yolo_only or method == "yolov3-tiny" else self.replay_tolerance[method]
                 self.assertAlmostEqual(replay[tree], height, delta=tol,
                                        msg="%s tree %d: live %.3f m, replay %.3f m" % (method, tree, height,
                                                                                       replay[tree]))
