@@ -18,6 +18,7 @@ PlaybackError listing every missing topic at once.
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional, Set
 
+from ..recording_gate import GATE_TOPIC, GATE_TYPE
 from .bag_inspection import TF_STATIC_TOPIC, TF_TOPIC
 from .errors import PlaybackError
 
@@ -33,8 +34,6 @@ TF = "tf2_msgs/TFMessage"
 TREES_TOPIC = "/trees/map"                      # the mission's mapped trees (orchard_msgs/TreeArray)
 LATCHED_TOPICS = (TREES_TOPIC, "/sim/ground_truth/trees")
 FRAME_TRUTH_TOPIC = "/sim/ground_truth/frame"   # the simulator's per-frame truth: playback scores too
-GATE_TOPIC = "/mission/recording"               # the mission's recording gate: the frames it opened for
-GATE = "orchard_msgs/RecordingGate"             #   count, as they did live (stamped at each switch)
 
 PCP, YOLO, MAPPER = "pcp", "yolo", "mapper"
 
@@ -226,10 +225,10 @@ def make_plan(info, options):
     if info.has(FRAME_TRUTH_TOPIC):
         play.append(FRAME_TRUTH_TOPIC)
     gate = info.has(GATE_TOPIC)
-    if gate and info.type_of(GATE_TOPIC) != GATE:
+    if gate and info.type_of(GATE_TOPIC) != GATE_TYPE:
         # Bags of an older mission: a std_msgs/Bool gate, placed in time by its arrival only
         warnings.append("the bag's %s is a %s, not a %s: not played, every frame counts"
-                        % (GATE_TOPIC, info.type_of(GATE_TOPIC), GATE))
+                        % (GATE_TOPIC, info.type_of(GATE_TOPIC), GATE_TYPE))
         gate = False
     if gate:
         play.append(GATE_TOPIC)

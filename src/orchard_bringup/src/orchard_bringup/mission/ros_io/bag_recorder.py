@@ -17,6 +17,8 @@ import rosbag
 import rospy
 from orchard_msgs.msg import RecordingGate
 
+from ...recording_gate import GATE_TOPIC
+
 DEFAULT_TOPICS = ["/camera/color/image_raw", "/camera/color/camera_info", "/camera/depth/image_rect_raw",
                   "/camera/depth/camera_info", "/camera/aligned_depth_to_color/image_raw",
                   "/camera/depth/color/points", "/tf", "/tf_static", "/odom", "/sim/ground_truth/frame",
@@ -24,7 +26,6 @@ DEFAULT_TOPICS = ["/camera/color/image_raw", "/camera/color/camera_info", "/came
                   # the live detections, beside the frames they answer (playback does not replay them)
                   "/pcp/detections", "/yolo/detections"]
 LATCHED = {"/tf_static", "/sim/ground_truth/trees", "/trees/map"}
-GATE_TOPIC = "/mission/recording"
 
 
 def gate_message(on, tree_id=-1):

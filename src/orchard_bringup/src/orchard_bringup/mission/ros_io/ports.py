@@ -20,6 +20,7 @@ from orchard_mapping import mission_flight as mf
 from ..executive import ScoutResult
 from ..geometry import Pose
 from ..planning import PlanReply
+from ...recording_gate import GATE_TOPIC
 from .bag_recorder import gate_message
 
 NAME = "[mission]"
@@ -50,7 +51,7 @@ class RosPorts:
                                           goal_timeout=float(params.get("goal_timeout", 120.0)), name=NAME)
         self.truth_latest = mf.Latest("/sim/ground_truth/trees", TreeArray)
         self.centers = mf.Latest("/octomap_point_cloud_centers", PointCloud2)
-        self.pub_recording = rospy.Publisher("/mission/recording", RecordingGate, queue_size=1, latch=True)
+        self.pub_recording = rospy.Publisher(GATE_TOPIC, RecordingGate, queue_size=1, latch=True)
         self.pub_waypoint = rospy.Publisher("/mission/waypoint", Int32, queue_size=1, latch=True)
         self.pub_recording.publish(gate_message(False))
         self.pub_waypoint.publish(Int32(-1))
