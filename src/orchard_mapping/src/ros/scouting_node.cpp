@@ -10,6 +10,7 @@
 #include <ros/ros.h>
 #include <tf2/LinearMath/Quaternion.h>
 
+#include "orchard_mapping/node_help.h"
 #include "orchard_mapping/scouting.h"
 
 namespace orchard_mapping
@@ -87,6 +88,11 @@ private:
 
 int main(int argc, char** argv)
 {
+  if (orchard_mapping::printHelp(argc, argv, "scouting_node",
+                                 "The paper's eq. 1 scouting waypoints as a service: ~get_scouting_waypoints\n"
+                                 "(orchard_msgs/GetScoutingWaypoints, boustrophedon over the M x N field).\n"
+                                 "Parameters: config/scouting.yaml."))
+    return 0;
   ros::init(argc, argv, "scouting");
   orchard_mapping::ScoutingNode node(ros::NodeHandle(), ros::NodeHandle("~"));
   ros::spin();

@@ -20,6 +20,7 @@
 #include <visualization_msgs/MarkerArray.h>
 
 #include "orchard_mapping/cloud_conversion.h"
+#include "orchard_mapping/node_help.h"
 #include "orchard_mapping/ros_params.h"
 #include "orchard_mapping/tree_localisation.h"
 
@@ -283,6 +284,11 @@ private:
 
 int main(int argc, char** argv)
 {
+  if (orchard_mapping::printHelp(argc, argv, "tree_localisation_node",
+                                 "Trees, rows and data-collection waypoints from the OctoMap (the paper's sec.\n"
+                                 "4.3): service ~localise_trees, topics /trees/map, trees/lane_waypoints.\n"
+                                 "Parameters: config/tree_localisation.yaml."))
+    return 0;
   ros::init(argc, argv, "tree_localisation");
   try
   {

@@ -8,10 +8,16 @@
 #include <orchard_msgs/Octomap.h>
 
 #include "orchard_planner/map_io.h"
+#include "orchard_planner/node_help.h"
 #include "orchard_planner/synthetic_map.h"
 
 int main(int argc, char** argv)
 {
+  if (orchard_planner::printHelp(argc, argv, "synthetic_map_publisher",
+                                 "Publishes a synthetic orchard OctoMap latched on octomap_binary (~rows,\n"
+                                 "~trees_per_row, ~row_spacing, ~tree_spacing, ~seed, ~output_file ...): for the\n"
+                                 "planner without the simulator."))
+    return 0;
   ros::init(argc, argv, "synthetic_map_publisher");
   ros::NodeHandle nh, pnh("~");
   orchard_planner::OrchardSpec spec;

@@ -7,6 +7,8 @@ of the model (file missing or refused) is logged once clearly and then throttled
 running and serves what it can (detections without heights, or an annotated image saying that no
 model is loaded).
 """
+import argparse
+import sys
 import threading
 import time
 
@@ -227,6 +229,11 @@ class YoloDetectorNode:
 
 
 def main():
+    argparse.ArgumentParser(
+        prog="yolo_detector", description="YOLOv3 / YOLOv3-tiny on camera/color/image_raw (with the aligned depth and "
+        "/trees/map for heights) -> yolo/detections, yolo/detections_depth, yolo/image_annotated. Run it with "
+        "`roslaunch orchard_yolo yolo_detector.launch`; its parameters are in config/yolo_detector.yaml and the README."
+    ).parse_args(rospy.myargv(sys.argv)[1:])
     rospy.init_node("yolo_detector")
     try:
         YoloDetectorNode()
