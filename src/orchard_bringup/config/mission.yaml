@@ -16,6 +16,8 @@ goal_timeout: 120.0            # (float, s of wall time, > 0) give up on one fly
 match_distance: 0.75           # (float, m, > 0) sec. 8 an estimate farther than this from every true stem is spurious
 ready_timeout: 300.0           # (float, s of wall time, > 0) wait this long for the simulator, mapping and planner
 plan_call_timeout: 60.0        # (float, s of wall time, > 0) /plan_path must answer within its time limit plus this
+bag_compression: lz4           # (str, none|lz4|bz2) chunk compression of OUTPUT/mission.bag: lz4 writes the default
+                               #   mission's 0.88 GB bag as 0.30 GB for ~1.5 s of CPU in all (beyond the paper)
 
 # --- data collection (orchard_bringup.mission.config.MissionConfig; unknown keys are refused) ---
 collection:

@@ -35,8 +35,14 @@ def gate_message(on, tree_id=-1):
     return msg
 
 
+COMPRESSIONS = ("none", "lz4", "bz2")
+
+
 class BagRecorder:
-    def __init__(self, path, topics=None):
+    def __init__(self, path, topics=None, compression="none"):
+        if compression not in COMPRESSIONS:
+            raise ValueError("bag_compression %r: one of %s" % (compression, ", ".join(COMPRESSIONS)))
+        self.compression = compression
         self.path = path
         self.active_path = path + ".active"
         # Re-entrant: subscribing to a latched topic the node already receives calls the callback
@@ -94,7 +100,7 @@ class BagRecorder:
                 return
             if on and self.bag is None:
                 os.makedirs(os.path.dirname(os.path.abspath(self.path)), exist_ok=True)
-                self.bag = rosbag.Bag(self.active_path, "w")
+                self.bag = rosbag.Bag(self.active_path, "w", compression=self.compression)
                 for topic, msg in self.latched.items():
                     self._write(topic, msg)
             if self.recording and not on:

@@ -1,0 +1,28 @@
+"""The mission's bag recorder: compression as configured, the stamped gate written at each switch."""
+import pytest
+import rosbag
+import rospy
+
+from orchard_bringup.mission.ros_io.bag_recorder import BagRecorder, gate_message
+from orchard_bringup.recording_gate import GATE_TOPIC
+
+
+def test_the_bag_has_the_chosen_compression_and_each_gate_switch(tmp_path, monkeypatch):
+    rospy.rostime.set_rostime_initialized(True)       # wall time: no master in a unit test
+    rec = BagRecorder(str(tmp_path / "mission.bag"), compression="lz4")
+    monkeypatch.setattr(rec, "start", lambda: None)   # no subscriptions without a master
+    rec.set_recording(True, gate=gate_message(True, 4))
+    rec.set_recording(False)
+    path = rec.close()
+    assert path == str(tmp_path / "mission.bag") and not (tmp_path / "mission.bag.active").exists()
+    with rosbag.Bag(path) as bag:
+        assert bag.get_compression_info().compression == "lz4"
+        gates = [m for _, m, _ in bag.read_messages(topics=[GATE_TOPIC])]
+    assert [g.recording for g in gates] == [True, False]
+    assert gates[0].tree_id == 4 and gates[1].tree_id == -1
+    assert 0 < gates[0].header.stamp.to_sec() <= gates[1].header.stamp.to_sec()
+
+
+def test_an_unknown_compression_is_refused_by_name():
+    with pytest.raises(ValueError, match="bag_compression 'zip'"):
+        BagRecorder("/tmp/never.bag", compression="zip")
