@@ -1,0 +1,95 @@
+#include "orchard_render/shadow_map.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace orchard_render {
+
+ShadowMap::ShadowMap(const Scene& scene, const float* sun, int size, int ground_owner) : size_(size) {
+  // Orthonormal frame: w towards the sun, u and v across its rays.
+  double w[3] = {sun[0], sun[1], sun[2]};
+  const double wn = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+  for (double& c : w) c /= wn;
+  const double helper[3] = {std::fabs(w[2]) > 0.9 ? 1.0 : 0.0, 0.0, std::fabs(w[2]) > 0.9 ? 0.0 : 1.0};
+  double u[3] = {helper[1] * w[2] - helper[2] * w[1], helper[2] * w[0] - helper[0] * w[2],
+                 helper[0] * w[1] - helper[1] * w[0]};
+  const double un = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+  for (double& c : u) c /= un;
+  const double v[3] = {w[1] * u[2] - w[2] * u[1], w[2] * u[0] - w[0] * u[2], w[0] * u[1] - w[1] * u[0]};
+  for (int k = 0; k < 3; ++k) {
+    basis_[k] = u[k];
+    basis_[3 + k] = v[k];
+    basis_[6 + k] = w[k];
+  }
+  auto project = [&](const float* p, double* s) {
+    for (int i = 0; i < 3; ++i) s[i] = basis_[3 * i] * p[0] + basis_[3 * i + 1] * p[1] + basis_[3 * i + 2] * p[2];
+  };
+  const int T = scene.numTriangles();
+  double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+  for (int t = 0; t < T; ++t) {
+    if (scene.tri_owner[t] == ground_owner) continue;
+    for (int j = 0; j < 3; ++j) {
+      double s[3];
+      project(&scene.vertices[3 * scene.triangles[3 * t + j]], s);
+      for (int k = 0; k < 2; ++k) {
+        lo[k] = std::min(lo[k], s[k]);
+        hi[k] = std::max(hi[k], s[k]);
+      }
+    }
+  }
+  top_.assign(static_cast<size_t>(size) * size, -std::numeric_limits<float>::infinity());
+  if (!(lo[0] < hi[0]) || !(lo[1] < hi[1])) return;  // nothing casts a shadow
+  const double extent = std::max(hi[0] - lo[0], hi[1] - lo[1]);
+  const double pad = 1e-3 * std::max(extent, 1.0);
+  u0_ = lo[0] - pad;
+  v0_ = lo[1] - pad;
+  inv_du_ = size / (hi[0] - lo[0] + 2 * pad);
+  inv_dv_ = size / (hi[1] - lo[1] + 2 * pad);
+  texel_ = static_cast<float>(std::max(1.0 / inv_du_, 1.0 / inv_dv_));
+  // Why 1.5 texels: a sunlit surface must not shade itself across one texel (tilted up to
+  // ~55 deg to the sun), while a leaf a few cm above a branch still shades it.
+  bias_ = 1.5f * texel_;
+
+  for (int t = 0; t < T; ++t) {
+    if (scene.tri_owner[t] == ground_owner) continue;
+    double x[3], y[3], wz[3];
+    for (int j = 0; j < 3; ++j) {
+      double s[3];
+      project(&scene.vertices[3 * scene.triangles[3 * t + j]], s);
+      x[j] = (s[0] - u0_) * inv_du_ - 0.5;    // texel (i, j) centred at integer (i, j)
+      y[j] = (s[1] - v0_) * inv_dv_ - 0.5;
+      wz[j] = s[2];
+    }
+    const double area = (x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0]);
+    if (area == 0.0) continue;
+    const int c0 = std::max(0, static_cast<int>(std::ceil(std::min({x[0], x[1], x[2]}))));
+    const int c1 = std::min(size - 1, static_cast<int>(std::floor(std::max({x[0], x[1], x[2]}))));
+    const int r0 = std::max(0, static_cast<int>(std::ceil(std::min({y[0], y[1], y[2]}))));
+    const int r1 = std::min(size - 1, static_cast<int>(std::floor(std::max({y[0], y[1], y[2]}))));
+    const double inv_area = 1.0 / area;
+    for (int r = r0; r <= r1; ++r) {
+      for (int c = c0; c <= c1; ++c) {
+        // barycentric weights of the texel centre
+        const double b0 = ((x[1] - c) * (y[2] - r) - (x[2] - c) * (y[1] - r)) * inv_area;
+        const double b1 = ((x[2] - c) * (y[0] - r) - (x[0] - c) * (y[2] - r)) * inv_area;
+        const double b2 = 1.0 - b0 - b1;
+        if (b0 < 0 || b1 < 0 || b2 < 0) continue;
+        float& top = top_[static_cast<size_t>(r) * size + c];
+        top = std::max(top, static_cast<float>(b0 * wz[0] + b1 * wz[1] + b2 * wz[2]));
+      }
+    }
+  }
+}
+
+float ShadowMap::visible(const float* p) const {
+  const double s0 = basis_[0] * p[0] + basis_[1] * p[1] + basis_[2] * p[2];
+  const double s1 = basis_[3] * p[0] + basis_[4] * p[1] + basis_[5] * p[2];
+  const double x = (s0 - u0_) * inv_du_, y = (s1 - v0_) * inv_dv_;
+  if (!(x >= 0 && y >= 0 && x < size_ && y < size_)) return 1.0f;
+  const int c = static_cast<int>(x), r = static_cast<int>(y);   // >= 0: truncation is floor
+  const double w = basis_[6] * p[0] + basis_[7] * p[1] + basis_[8] * p[2];
+  return top_[static_cast<size_t>(r) * size_ + c] > w + bias_ ? 0.0f : 1.0f;
+}
+
+}  // namespace orchard_render
