@@ -5,12 +5,32 @@ catkin_python_setup()
 catkin_package(CATKIN_DEPENDS orchard_msgs rospy LIBRARIES orchard_render)
 
 # The simulated D435i's rasteriser: ROS-free C++ (render/), loaded by orchard_sim/raster.py.
-# Why -ffp-contract=off: no fused multiply-adds, so x86 and ARM builds give the same images.
+# Why -ffp-contract=off: no fused multiply-adds, so every build (x86 SSE2, AVX2, ARM) gives the
+# same images. The per-pixel loops are built once per instruction set (render/include/
+# orchard_render/dispatch.h) and picked at run time.
+set(ORR_FLAGS -Wall -Wextra -ffp-contract=off -fno-math-errno -fno-trapping-math -fno-semantic-interposition)
+set(ORR_ISAS baseline)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  list(APPEND ORR_ISAS avx2)
+endif()
+set(ORR_KERNEL_OBJECTS)
+foreach(isa ${ORR_ISAS})
+  add_library(orchard_render_${isa} OBJECT render/src/shading.cpp render/src/visibility.cpp)
+  target_include_directories(orchard_render_${isa} PRIVATE render/include)
+  target_compile_options(orchard_render_${isa} PRIVATE ${ORR_FLAGS})
+  target_compile_definitions(orchard_render_${isa} PRIVATE ORR_ISA=${isa})
+  if(isa STREQUAL "avx2")
+    target_compile_definitions(orchard_render_${isa} PRIVATE ORR_ISA_AVX2)
+  endif()
+  set_target_properties(orchard_render_${isa} PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON
+    POSITION_INDEPENDENT_CODE ON)
+  list(APPEND ORR_KERNEL_OBJECTS $<TARGET_OBJECTS:orchard_render_${isa}>)
+endforeach()
 add_library(orchard_render SHARED
-  render/src/scene.cpp render/src/camera.cpp render/src/visibility.cpp render/src/shadow_map.cpp
-  render/src/shading.cpp render/src/c_api.cpp)
+  render/src/scene.cpp render/src/camera.cpp render/src/shadow_map.cpp render/src/dispatch.cpp
+  render/src/depth.cpp render/src/c_api.cpp ${ORR_KERNEL_OBJECTS})
 target_include_directories(orchard_render PUBLIC render/include)
-target_compile_options(orchard_render PRIVATE -Wall -Wextra -ffp-contract=off -fno-semantic-interposition)
+target_compile_options(orchard_render PRIVATE ${ORR_FLAGS})
 set_target_properties(orchard_render PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
 install(TARGETS orchard_render LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 

@@ -5,3 +5,6 @@ real_time_factor: 1.0    # (float, -, [0, 100]) sim seconds per wall second; 0 =
                          #   Rendering slower than this slows sim time down: no promised frame is skipped.
 camera_enabled: true     # (bool) render and publish the D435i streams (toggle at run time: /camera/enable)
 noise_seed: -1           # (int, -, >= -1) depth-noise seed; -1 = the world seed
+renderer: auto           # (str, -, auto|raster|raycast) the D435i's renderer: raster = the compiled scan
+                         #   converter (render/), raycast = Embree (slower, same images); auto = raster
+                         #   where liborchard_render.so loads, else raycast with a warning

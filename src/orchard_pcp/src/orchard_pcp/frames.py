@@ -110,11 +110,11 @@ def iter_frames(cfg, limit=None, world=None):
     from orchard_sim.lighting import lighting_for_day
     from orchard_sim.mesh import build_mesh
     from orchard_sim.orchard import generate_world
-    from orchard_sim.renderer import Renderer
+    from orchard_sim.raster import make_renderer
 
     world = world or generate_world(cfg.world_config())
     mesh = build_mesh(world)
-    renderer = Renderer(mesh, lighting_for_day(cfg.day), shadows=False)
+    renderer = make_renderer(mesh, lighting_for_day(cfg.day), shadows=False)
     index = TreeVertexIndex(mesh)
     cam = camera_setup(cfg)
     intr = cam.depth_intrinsics()

@@ -4,6 +4,8 @@
 #include <exception>
 
 #include "orchard_render/camera.h"
+#include "orchard_render/depth.h"
+#include "orchard_render/dispatch.h"
 #include "orchard_render/scene.h"
 #include "orchard_render/shading.h"
 #include "orchard_render/shadow_map.h"
@@ -85,5 +87,18 @@ void orr_shade(void* scene, const double* R, const double* t, const double* intr
   shadeFrame(*static_cast<Scene*>(scene), makeCamera(R, t, intr, w, h, 0.0, 1e30), L,
              static_cast<ShadowMap*>(shadow), shadow_offset, seed, z, draw_tri, rgb);
 }
+
+void orr_depth_noise(const float* z, int w, int h, const float* p, uint32_t seed, const float* gauss, float* out) {
+  const DepthNoise cfg{p[0], p[1], p[2], p[3], p[4], p[5], p[6]};
+  applyDepthNoise(z, w, h, cfg, seed, gauss, out);
+}
+
+void orr_coloured_cloud(const float* depth, int w, int h, const double* K_depth, const double* R, const double* t,
+                        const double* K_colour, int colour_w, int colour_h, const uint8_t* colour, float* cloud,
+                        uint8_t* cloud_rgb) {
+  depthToColouredCloud(depth, w, h, K_depth, R, t, K_colour, colour_w, colour_h, colour, cloud, cloud_rgb);
+}
+
+const char* orr_isa(void) { return isaName(); }
 
 }  // extern "C"

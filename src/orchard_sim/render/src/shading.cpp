@@ -1,10 +1,22 @@
 #include "orchard_render/shading.h"
 
+#include "orchard_render/dispatch.h"
+
+
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <memory>
 #include <vector>
 
+// This file is built once per instruction set (dispatch.h); the pragma comes after every
+// include, so that inline and template code shared with the other builds stays baseline.
+#if defined(ORR_ISA_AVX2)
+#pragma GCC target("avx2")
+#endif
+
 namespace orchard_render {
+namespace ORR_ISA {
 namespace {
 
 uint32_t mixBits(uint32_t h) {
@@ -16,17 +28,32 @@ uint32_t mixBits(uint32_t h) {
   return h;
 }
 
-// shading._hash01: two uniform floats in [0, 1) per integer cell.
-void hash01(float fx, float fy, float fz, float& hi, float& lo) {
-  uint32_t h = static_cast<uint32_t>(static_cast<int32_t>(fx)) * 0x8DA6B343u;
-  h ^= static_cast<uint32_t>(static_cast<int32_t>(fy)) * 0xD8163841u;
-  h ^= static_cast<uint32_t>(static_cast<int32_t>(fz)) * 0xCB1AB31Fu;
-  h ^= 0x9E3779B9u;
-  h = mixBits(h);
-  const float scale = 1.0f / 65536.0f;
-  hi = static_cast<float>(h >> 16) * scale;
-  lo = static_cast<float>(h & 0xFFFFu) * scale;
+// exp to ~2e-7 relative (2^k e^r, degree-6 polynomial on |r| <= ln2 / 2), in a form the
+// compiler vectorises (libm's expf is a call per pixel).
+inline float fastExp(float x) {
+  x = x < -87.0f ? -87.0f : (x > 88.0f ? 88.0f : x);
+  // Round to nearest by adding and removing 1.5 * 2^23 (exact in IEEE float, |x| < 2^22).
+  const float k = (x * 1.44269504f + 12582912.0f) - 12582912.0f;
+  const float r = x - k * 0.693145752f - k * 1.42860677e-6f;
+  const float poly = 1.0f + r * (1.0f + r * (0.5f + r * (0.166666667f + r * (0.0416666667f +
+                     r * (0.00833333333f + r * 0.00138888889f)))));
+  const int32_t bits = (static_cast<int32_t>(k) + 127) << 23;
+  float scale;
+  std::memcpy(&scale, &bits, sizeof scale);
+  return poly * scale;
 }
+
+// Structure of arrays for one block of pixels: every loop over it is a plain loop over floats,
+// which the compiler turns into SIMD.
+constexpr int kBlock = 256;
+struct Block {
+  float a[kNumAttr][kBlock];
+  float th[kBlock], rx[kBlock], ry[kBlock], ray_len[kBlock];
+  float d[3][kBlock], p[3][kBlock], n[3][kBlock];
+  float ndl[kBlock], lit[kBlock], col[3][kBlock];
+  int32_t t[kBlock], col_index[kBlock], row_index[kBlock];
+  int32_t level[3][kBlock];
+};
 
 void sky(const Light& L, const float* d, float* col) {
   const float up = std::pow(std::clamp(d[2], 0.0f, 1.0f), 0.6f);
@@ -39,82 +66,150 @@ void sky(const Light& L, const float* d, float* col) {
   }
 }
 
+
+// Texture, light and haze of the hit pixels of a block (shading.texture and Shader.surface).
+void shadeHits(const Light& L, Block& b, int n) {
+  for (int i = 0; i < n; ++i) {
+    const float x = b.p[0][i], y = b.p[1][i], zz = b.p[2][i];
+    const float inv = b.a[kInvCell][i];
+    // shading._hash01 of the texture cell
+    uint32_t h = static_cast<uint32_t>(static_cast<int32_t>(floorFast(x * inv))) * 0x8DA6B343u;
+    h ^= static_cast<uint32_t>(static_cast<int32_t>(floorFast(y * inv))) * 0xD8163841u;
+    h ^= static_cast<uint32_t>(static_cast<int32_t>(floorFast(zz * inv))) * 0xCB1AB31Fu;
+    h ^= 0x9E3779B9u;
+    h = mixBits(h);
+    // int32, not uint32, to float: SIMD converts signed integers only.
+    const float speckle = static_cast<float>(static_cast<int32_t>(h >> 16)) * (1.0f / 65536.0f) - 0.5f;
+    const float hue = static_cast<float>(static_cast<int32_t>(h & 0xFFFFu)) * (1.0f / 65536.0f) - 0.5f;
+    float bright = 1.0f + b.a[kCellAmp][i] * speckle;
+    const float f = b.a[kPatchFreq][i];
+    bright += b.a[kPatchAmp][i] * fastSin(f * (x + 0.37f * y + 0.2f * zz)) * fastSin(f * (0.61f * y - 0.29f * x) + 1.3f);
+    // Why horizontal position: on a vertical stem it varies around the trunk: vertical fissures.
+    bright += b.a[kStripeAmp][i] * fastSin(b.a[kStripeFreq][i] * (0.8f * x + 0.6f * y) + 1.7f * fastSin(9.0f * zz + 2.0f * x));
+    bright = bright > 0.05f ? bright : 0.05f;
+    const float ndl = b.ndl[i];
+    float direct = (ndl > 0.0f ? ndl : 0.0f) * b.lit[i];
+    direct += b.a[kTranslucency][i] * (ndl < 0.0f ? -ndl : 0.0f);
+    const float sky_light = 0.65f + 0.35f * b.n[2][i];
+    const float fog = 1.0f - fastExp(-L.haze * (b.th[i] * b.ray_len[i]));
+    for (int k = 0; k < 3; ++k) {
+      float v = (b.a[kTint + k][i] * hue + 1.0f) * bright;
+      v *= b.a[kAlbedo + k][i];
+      v *= direct * L.sun_rgb[k] + sky_light * L.ambient_rgb[k];
+      b.col[k][i] = v + fog * (L.horizon[k] - v);
+    }
+  }
+}
+
+// Map direction, hit point and camera-facing normal of every pixel of a block.
+void geometry(const float* Rf, const float* o, const Light& L, Block& b, int n) {
+  for (int i = 0; i < n; ++i) {
+    const float rx = b.rx[i], ry = b.ry[i];
+    b.ray_len[i] = std::sqrt(rx * rx + ry * ry + 1.0f);
+    float dot = 0.0f;
+    for (int k = 0; k < 3; ++k) {
+      b.d[k][i] = Rf[3 * k] * rx + Rf[3 * k + 1] * ry + Rf[3 * k + 2];
+      b.p[k][i] = o[k] + b.th[i] * b.d[k][i];
+      dot += b.a[kNormal + k][i] * b.d[k][i];
+    }
+    // The side facing the camera is the one lit by the sky.
+    const float flip = dot > 0.0f ? -1.0f : 1.0f;
+    float ndl = 0.0f;
+    for (int k = 0; k < 3; ++k) {
+      b.n[k][i] = b.a[kNormal + k][i] * flip;
+      ndl += L.sun_dir[k] * b.n[k][i];
+    }
+    b.ndl[i] = ndl;
+  }
+}
+
+// shading.Shader.to_uint8: 12-bit linear, the sRGB table, uniform sensor noise in [-k, k]
+// per channel (one hash per pixel, 10 bits of it per channel). Three loops: the table lookup
+// is a gather, the rest is SIMD.
+void encode(const Light& L, const int32_t* lut, uint32_t seed, Block& b, int n, uint8_t* rgb) {
+  const int k_noise = L.noise_levels;
+  const float span = static_cast<float>(2 * k_noise + 1) / 1024.0f;
+  int32_t (&level)[3][kBlock] = b.level;
+  for (int k = 0; k < 3; ++k) {
+    for (int i = 0; i < n; ++i) {
+      float x = b.col[k][i] * L.exposure_scale + 0.5f;
+      x = x < 0.0f ? 0.0f : (x > 4095.0f ? 4095.0f : x);
+      level[k][i] = static_cast<int32_t>(x);
+    }
+  }
+  for (int k = 0; k < 3; ++k)
+    for (int i = 0; i < n; ++i) level[k][i] = lut[level[k][i]];
+  for (int i = 0; i < n; ++i) {
+    const uint32_t h = mixBits(static_cast<uint32_t>(b.col_index[i]) * 0x8DA6B343u ^
+                               static_cast<uint32_t>(b.row_index[i]) * 0xD8163841u ^ seed);
+    for (int k = 0; k < 3; ++k) {
+      // With k = 0 the term is floor(bits / 1024) = 0: no branch.
+      int v = level[k][i] + static_cast<int>(static_cast<float>(static_cast<int32_t>((h >> (10 * k)) & 1023u)) * span) -
+              k_noise;
+      v = v < 0 ? 0 : (v > 255 ? 255 : v);
+      rgb[3 * i + k] = static_cast<uint8_t>(v);
+    }
+  }
+}
+
 }  // namespace
 
 void shadeFrame(const Scene& scene, const Camera& cam, const Light& L, const ShadowMap* shadows,
                 float shadow_offset, uint32_t seed, const float* z, const int32_t* tri, uint8_t* rgb) {
   const int W = cam.width, H = cam.height;
+  const size_t N = static_cast<size_t>(W) * H;
   float Rf[9], o[3];
   for (int i = 0; i < 9; ++i) Rf[i] = static_cast<float>(cam.R[i]);
   for (int i = 0; i < 3; ++i) o[i] = static_cast<float>(cam.t[i]);
-  const int k_noise = L.noise_levels;
-  const float noise_span = static_cast<float>(2 * k_noise + 1) / 1024.0f;
-  std::vector<float> ray_x(W);
+  std::vector<float> ray_x(W), ray_y(H);
   for (int c = 0; c < W; ++c) ray_x[c] = static_cast<float>((c - cam.cx) / cam.fx);
-  for (int r = 0; r < H; ++r) {
-    const float ry = static_cast<float>((r - cam.cy) / cam.fy);
-    for (int c = 0; c < W; ++c) {
-      const size_t px = static_cast<size_t>(r) * W + c;
-      const float rx = ray_x[c];
-      // map direction of the pixel's ray (optical z = 1), as renderer._rays_T
-      float d[3];
-      for (int i = 0; i < 3; ++i) d[i] = Rf[3 * i] * rx + Rf[3 * i + 1] * ry + Rf[3 * i + 2];
-      const float ray_len = std::sqrt(rx * rx + ry * ry + 1.0f);
-      float col[3];
-      const int t = tri[px];
-      if (t < 0) {
-        const float du[3] = {d[0] / ray_len, d[1] / ray_len, d[2] / ray_len};
-        sky(L, du, col);
-      } else {
+  for (int r = 0; r < H; ++r) ray_y[r] = static_cast<float>((r - cam.cy) / cam.fy);
+  std::vector<int32_t> lut(L.srgb_lut, L.srgb_lut + 4096);
+  std::unique_ptr<Block> block(new Block);
+  Block& b = *block;
+  for (size_t start = 0; start < N; start += kBlock) {
+    const int n = static_cast<int>(std::min<size_t>(kBlock, N - start));
+    int c = static_cast<int>(start % W), r = static_cast<int>(start / W);
+    for (int i = 0; i < n; ++i) {
+      const int32_t t = tri[start + i];
+      b.t[i] = t;
+      b.col_index[i] = c;
+      b.row_index[i] = r;
+      b.rx[i] = ray_x[c];
+      b.ry[i] = ray_y[r];
+      b.th[i] = t >= 0 ? z[start + i] : 0.0f;
+      if (t >= 0) {
         const float* a = &scene.tri_attr[static_cast<size_t>(kNumAttr) * t];
-        const float th = z[px];
-        const float p[3] = {o[0] + th * d[0], o[1] + th * d[1], o[2] + th * d[2]};
-        float n[3] = {a[kNormal], a[kNormal + 1], a[kNormal + 2]};
-        if (n[0] * d[0] + n[1] * d[1] + n[2] * d[2] > 0) {   // the side facing the camera
-          for (float& x : n) x = -x;
-        }
-        const float ndl = L.sun_dir[0] * n[0] + L.sun_dir[1] * n[1] + L.sun_dir[2] * n[2];
-        // shading.texture
-        const float inv = a[kInvCell];
-        float speckle, hue;
-        hash01(floorFast(p[0] * inv), floorFast(p[1] * inv), floorFast(p[2] * inv), speckle, hue);
-        float bright = 1.0f + a[kCellAmp] * (speckle - 0.5f);
-        const float f = a[kPatchFreq];
-        if (a[kPatchAmp] != 0.0f)
-          bright += a[kPatchAmp] * fastSin(f * (p[0] + 0.37f * p[1] + 0.2f * p[2])) *
-                    fastSin(f * (0.61f * p[1] - 0.29f * p[0]) + 1.3f);
-        if (a[kStripeAmp] > 0.0f)
-          bright += a[kStripeAmp] * fastSin(a[kStripeFreq] * (0.8f * p[0] + 0.6f * p[1]) +
-                                            1.7f * fastSin(9.0f * p[2] + 2.0f * p[0]));
-        bright = std::max(bright, 0.05f);
-        hue -= 0.5f;
-        // shading.Shader.surface
-        float direct = std::max(ndl, 0.0f);
-        if (shadows != nullptr && ndl > 0) {
-          const float q[3] = {p[0] + shadow_offset * n[0], p[1] + shadow_offset * n[1], p[2] + shadow_offset * n[2]};
-          direct *= shadows->visible(q);
-        }
-        direct += a[kTranslucency] * std::max(-ndl, 0.0f);
-        const float sky_light = 0.65f + 0.35f * n[2];
-        const float fog = 1.0f - std::exp(-L.haze * th * ray_len);
-        for (int k = 0; k < 3; ++k) {
-          float v = (a[kTint + k] * hue + 1.0f) * bright;
-          v *= a[kAlbedo + k];
-          v *= direct * L.sun_rgb[k] + sky_light * L.ambient_rgb[k];
-          col[k] = v + fog * (L.horizon[k] - v);
-        }
+        for (int k = 0; k < kNumAttr; ++k) b.a[k][i] = a[k];
+      } else {
+        for (int k = 0; k < kNumAttr; ++k) b.a[k][i] = 0.0f;
       }
-      // shading.Shader.to_uint8, one hash per pixel for the three channels' noise
-      const uint32_t h = mixBits(static_cast<uint32_t>(c) * 0x8DA6B343u ^ static_cast<uint32_t>(r) * 0xD8163841u ^ seed);
-      for (int k = 0; k < 3; ++k) {
-        const float x = std::clamp(col[k] * L.exposure_scale + 0.5f, 0.0f, 4095.0f);
-        int level = L.srgb_lut[static_cast<int>(x)];
-        if (k_noise > 0)
-          level += static_cast<int>(static_cast<float>((h >> (10 * k)) & 1023u) * noise_span) - k_noise;
-        rgb[3 * px + k] = static_cast<uint8_t>(std::clamp(level, 0, 255));
+      if (++c == W) {
+        c = 0;
+        ++r;
       }
     }
+    geometry(Rf, o, L, b, n);
+    for (int i = 0; i < n; ++i) {
+      b.lit[i] = 1.0f;
+      // Surfaces turned away from the sun get no direct light anyway: test only the others.
+      if (shadows != nullptr && b.t[i] >= 0 && b.ndl[i] > 0.0f) {
+        const float q[3] = {b.p[0][i] + shadow_offset * b.n[0][i], b.p[1][i] + shadow_offset * b.n[1][i],
+                            b.p[2][i] + shadow_offset * b.n[2][i]};
+        b.lit[i] = shadows->visible(q);
+      }
+    }
+    shadeHits(L, b, n);
+    for (int i = 0; i < n; ++i) {
+      if (b.t[i] >= 0) continue;
+      const float du[3] = {b.d[0][i] / b.ray_len[i], b.d[1][i] / b.ray_len[i], b.d[2][i] / b.ray_len[i]};
+      float col[3];
+      sky(L, du, col);
+      for (int k = 0; k < 3; ++k) b.col[k][i] = col[k];
+    }
+    encode(L, lut.data(), seed, b, n, rgb + 3 * start);
   }
 }
 
+}  // namespace ORR_ISA
 }  // namespace orchard_render

@@ -26,9 +26,11 @@ ShadowMap::ShadowMap(const Scene& scene, const float* sun, int size, int ground_
     for (int i = 0; i < 3; ++i) s[i] = basis_[3 * i] * p[0] + basis_[3 * i + 1] * p[1] + basis_[3 * i + 2] * p[2];
   };
   const int T = scene.numTriangles();
+  bool any_caster = false;
+  for (int t = 0; t < T && !any_caster; ++t) any_caster = scene.tri_owner[t] != ground_owner;
   double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
   for (int t = 0; t < T; ++t) {
-    if (scene.tri_owner[t] == ground_owner) continue;
+    if (any_caster && scene.tri_owner[t] == ground_owner) continue;
     for (int j = 0; j < 3; ++j) {
       double s[3];
       project(&scene.vertices[3 * scene.triangles[3 * t + j]], s);
@@ -50,9 +52,14 @@ ShadowMap::ShadowMap(const Scene& scene, const float* sun, int size, int ground_
   // Why 1.5 texels: a sunlit surface must not shade itself across one texel (tilted up to
   // ~55 deg to the sun), while a leaf a few cm above a branch still shades it.
   bias_ = 1.5f * texel_;
+  for (int i = 0; i < 9; ++i) basis_f_[i] = static_cast<float>(basis_[i]);
+  u0_f_ = static_cast<float>(u0_);
+  v0_f_ = static_cast<float>(v0_);
+  inv_du_f_ = static_cast<float>(inv_du_);
+  inv_dv_f_ = static_cast<float>(inv_dv_);
+  size_f_ = static_cast<float>(size_);
 
   for (int t = 0; t < T; ++t) {
-    if (scene.tri_owner[t] == ground_owner) continue;
     double x[3], y[3], wz[3];
     for (int j = 0; j < 3; ++j) {
       double s[3];
@@ -80,16 +87,6 @@ ShadowMap::ShadowMap(const Scene& scene, const float* sun, int size, int ground_
       }
     }
   }
-}
-
-float ShadowMap::visible(const float* p) const {
-  const double s0 = basis_[0] * p[0] + basis_[1] * p[1] + basis_[2] * p[2];
-  const double s1 = basis_[3] * p[0] + basis_[4] * p[1] + basis_[5] * p[2];
-  const double x = (s0 - u0_) * inv_du_, y = (s1 - v0_) * inv_dv_;
-  if (!(x >= 0 && y >= 0 && x < size_ && y < size_)) return 1.0f;
-  const int c = static_cast<int>(x), r = static_cast<int>(y);   // >= 0: truncation is floor
-  const double w = basis_[6] * p[0] + basis_[7] * p[1] + basis_[8] * p[2];
-  return top_[static_cast<size_t>(r) * size_ + c] > w + bias_ ? 0.0f : 1.0f;
 }
 
 }  // namespace orchard_render

@@ -1,10 +1,19 @@
 #include "orchard_render/visibility.h"
 
+#include "orchard_render/dispatch.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
+// This file is built once per instruction set (dispatch.h); the pragma comes after every
+// include, so that inline and template code shared with the other builds stays baseline.
+#if defined(ORR_ISA_AVX2)
+#pragma GCC target("avx2")
+#endif
+
 namespace orchard_render {
+namespace ORR_ISA {
 namespace {
 
 struct Vec3 {
@@ -95,6 +104,13 @@ int renderVisibility(const Scene& scene, const Camera& cam, float* z, int32_t* t
       const double den_u = n.x * a_u, den_v = n.y * a_v, den_0 = n.x * b_u + n.y * b_v + n.z;
       const float near_f = static_cast<float>(cam.near_z), max_f = static_cast<float>(cam.max_z);
       const float d_f = static_cast<float>(d), den_u_f = static_cast<float>(den_u);
+      // Edge i bounds the row's columns at c = slope_i * r + offset_i: from below where eu_i > 0,
+      // from above where eu_i < 0; an edge with eu_i = 0 keeps or drops whole rows.
+      double slope[4], offset[4];
+      for (int i = 0; i < m; ++i) {
+        slope[i] = eu[i] != 0.0 ? -ev[i] / eu[i] : 0.0;
+        offset[i] = eu[i] != 0.0 ? -e0[i] / eu[i] : 0.0;
+      }
       bool any = false;
       for (int r = r0; r <= r1; ++r) {
         // The row's span inside every edge (edges included, widened by a hair so that two
@@ -102,17 +118,21 @@ int renderVisibility(const Scene& scene, const Camera& cam, float* z, int32_t* t
         double lo = c0, hi = c1;
         bool empty = false;
         for (int i = 0; i < m; ++i) {
-          const double rest = ev[i] * r + e0[i];
           if (eu[i] > 0) {
-            lo = std::max(lo, std::ceil(-rest / eu[i] - 1e-9));
+            lo = std::max(lo, slope[i] * r + offset[i] - 1e-9);
           } else if (eu[i] < 0) {
-            hi = std::min(hi, std::floor(-rest / eu[i] + 1e-9));
-          } else if (rest < 0) {
+            hi = std::min(hi, slope[i] * r + offset[i] + 1e-9);
+          } else if (ev[i] * r + e0[i] < 0) {
             empty = true;
           }
         }
         if (empty || lo > hi) continue;
-        const int cl = static_cast<int>(lo), cr = static_cast<int>(hi);
+        // ceil(lo) and floor(hi): both lie within [c0, c1] here, so truncation does it.
+        int cl = static_cast<int>(lo);
+        cl += cl < lo;
+        const int cr_floor = static_cast<int>(hi);
+        if (cl > cr_floor) continue;
+        const int cr = cr_floor;
         const float den_l = static_cast<float>(den_u * cl + den_v * r + den_0);
         float* zrow = z + static_cast<size_t>(r) * W;
         int32_t* trow = tri + static_cast<size_t>(r) * W;
@@ -131,4 +151,5 @@ int renderVisibility(const Scene& scene, const Camera& cam, float* z, int32_t* t
   return drawn;
 }
 
+}  // namespace ORR_ISA
 }  // namespace orchard_render

@@ -2,10 +2,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <vector>
 
 #include "orchard_render/camera.h"
+#include "orchard_render/dispatch.h"
 #include "orchard_render/scene.h"
 #include "orchard_render/shading.h"
 #include "orchard_render/shadow_map.h"
@@ -154,6 +156,68 @@ TEST(Scene, RefusesATriangleThatPointsPastTheVertices) {
   const int32_t owner[1] = {0};
   EXPECT_THROW(Scene(v, 3, t, 1, attr, owner, 2.0f), std::invalid_argument);
 }
+
+#if defined(__x86_64__)
+TEST(Dispatch, EveryInstructionSetGivesTheSameBits) {
+  if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "this CPU has no AVX2: only the baseline build runs";
+  Mesh m;
+  m.floorZ(0.0f, -20, 20, -20, 20, -1);
+  m.floorZ(1.3f, 1, 3, -1.5f, 1.5f, 4);
+  m.wallX(6.0f, -20, 20, -1, 5, 2);
+  std::vector<float> attr(kNumAttr * m.owner.size());
+  for (size_t t = 0; t < m.owner.size(); ++t) {
+    float* a = &attr[kNumAttr * t];
+    a[kNormal + 2] = 1.0f;
+    for (int k = 0; k < 3; ++k) a[kAlbedo + k] = 0.2f + 0.1f * k + 0.01f * t;
+    a[kInvCell] = 60.0f;
+    a[kCellAmp] = 0.3f;
+    a[kPatchFreq] = 3.0f;
+    a[kPatchAmp] = 0.2f;
+    a[kTint] = 0.3f;
+    a[kStripeFreq] = 90.0f;
+    a[kStripeAmp] = t % 2 ? 0.2f : 0.0f;
+  }
+  const Scene s(m.v.data(), static_cast<int>(m.v.size() / 3), m.t.data(), static_cast<int>(m.owner.size()),
+                attr.data(), m.owner.data(), 2.0f);
+  Camera cam = lookingEast(0, 0, 1.0, 160, 120);
+  const double pitch = 0.3;   // look down a little: ground, patch, wall and sky in one image
+  const double R[9] = {0, -std::sin(pitch), std::cos(pitch), -1, 0, 0, 0, -std::cos(pitch), -std::sin(pitch)};
+  for (int i = 0; i < 9; ++i) cam.R[i] = R[i];
+  const float sun[3] = {0.3f, 0.4f, 0.866f};
+  const ShadowMap shadow(s, sun, 256, -1);
+  Light L{};
+  for (int k = 0; k < 3; ++k) {
+    L.sun_dir[k] = sun[k];
+    L.sun_rgb[k] = 1.0f;
+    L.ambient_rgb[k] = 0.2f;
+    L.zenith[k] = 0.3f;
+    L.horizon[k] = 0.7f;
+  }
+  L.glow_scale = 1.0f;
+  L.haze = 0.004f;
+  L.exposure_scale = 4095 * 0.7f;
+  L.noise_levels = 3;
+  std::vector<int16_t> lut(4096);
+  for (int i = 0; i < 4096; ++i) lut[i] = static_cast<int16_t>(i / 16);
+  L.srgb_lut = lut.data();
+  const size_t n = 160 * 120;
+  std::vector<float> z1(n), z2(n);
+  std::vector<int32_t> t1(n), t2(n);
+  std::vector<uint8_t> c1(3 * n), c2(3 * n);
+  baseline::renderVisibility(s, cam, z1.data(), t1.data());
+  avx2::renderVisibility(s, cam, z2.data(), t2.data());
+  baseline::shadeFrame(s, cam, L, &shadow, 0.01f, 7u, z1.data(), t1.data(), c1.data());
+  avx2::shadeFrame(s, cam, L, &shadow, 0.01f, 7u, z1.data(), t1.data(), c2.data());
+  EXPECT_EQ(std::memcmp(z1.data(), z2.data(), n * sizeof(float)), 0);
+  EXPECT_EQ(t1, t2);
+  EXPECT_EQ(c1, c2);
+  int kinds[3] = {0, 0, 0};
+  for (size_t i = 0; i < n; ++i) kinds[t1[i] < 0 ? 0 : (s.tri_owner[t1[i]] == -1 ? 1 : 2)] += 1;
+  EXPECT_GT(kinds[0], 100);   // sky
+  EXPECT_GT(kinds[1], 100);   // ground
+  EXPECT_GT(kinds[2], 100);   // patch and wall
+}
+#endif
 
 int main(int argc, char** argv) {
   testing::InitGoogleTest(&argc, argv);

@@ -56,12 +56,12 @@ import numpy as np
 
 from . import atomic_io
 from .camera_model import D435I_FOV_DEG, CameraConfig, Intrinsics, T_map_optical, invert
-from .depth_noise import apply_depth_noise, colorize_cloud, depth_to_cloud, to_depth_image_mm
+from .depth_noise import apply_depth_noise, coloured_cloud, to_depth_image_mm
 from .frame_truth import TreeVertexIndex, tree_boxes, yolo_label
 from .lighting import lighting_for_day
 from .mesh import build_mesh
 from .orchard import generate_world, orchard_rectangle_uv, row_frame
-from .renderer import Renderer
+from .raster import make_renderer
 from .truth_io import write_truth
 from .world import OWNER_VEGETATION
 from .world_config import SEASONS, WorldConfig
@@ -247,6 +247,17 @@ def plan_frames(cfg):
     return specs
 
 
+_SAID = set()
+
+
+def _log_once(line):
+    # A dataset renders many worlds: the renderer fallback is said once, on stderr.
+    if line not in _SAID:
+        _SAID.add(line)
+        import sys
+        print("[make_dataset] " + line, file=sys.stderr, flush=True)
+
+
 # --- one world's rendering context ----------------------------------------------------------------
 class WorldContext:
     """A generated world with its mesh, renderer and tree index (reused over its frames)."""
@@ -254,8 +265,8 @@ class WorldContext:
     def __init__(self, world_cfg, shadows=True):
         self.world = generate_world(world_cfg)
         self.mesh = build_mesh(self.world)
-        self.renderer = Renderer(self.mesh, lighting_for_day(world_cfg.day), shadows=shadows,
-                                 seed=world_cfg.seed)
+        self.renderer = make_renderer(self.mesh, lighting_for_day(world_cfg.day), shadows=shadows,
+                                      seed=world_cfg.seed, log=_log_once)
         self.index = TreeVertexIndex(self.mesh)
         p = self.world.primitives
         veg = p.ell_owner == OWNER_VEGETATION
@@ -489,12 +500,12 @@ def _add_rgbd(cfg, ctx, cam, base, Tc, color_view, rng, sample):
     Td = T_map_optical(*base, cam, stream="depth")
     dview = ctx.renderer.render(Td, di, want_color=False)
     depth = apply_depth_noise(dview.z, cam.noise, rng, cam.depth_min, cam.depth_max)
-    cloud = depth_to_cloud(depth, di)
+    cloud, cloud_rgb = coloured_cloud(depth, di, invert(Tc) @ Td, color_view.intr, color_view.rgb)
     boxes = tree_boxes(ctx.world, ctx.mesh, Td, di, dview, cam.depth_max, ctx.index)
     fractions = tree_image_fractions(ctx.index, Td, di)
     in_range = depth_in_range_fractions(dview, cam.depth_max)
     sample.depth, sample.cloud, sample.depth_owner = depth, cloud, dview.owner
-    sample.cloud_rgb = colorize_cloud(cloud, invert(Tc) @ Td, color_view.intr, color_view.rgb)
+    sample.cloud_rgb = cloud_rgb
     sample.truth["intrinsics"]["depth"] = _intr_dict(di)
     sample.truth["camera"]["T_map_depth_optical"] = Td.tolist()
     sample.truth["camera"]["T_color_depth"] = (invert(Tc) @ Td).tolist()

@@ -6,6 +6,7 @@ fails (texture-less or specular patches) and at depth discontinuities (occlusion
 edge fattening). Invalid pixels are 0, as in realsense-ros depth images.
 """
 from dataclasses import dataclass
+from functools import lru_cache
 
 import cv2
 import numpy as np
@@ -76,34 +77,79 @@ def discontinuities(z, threshold):
     return edge
 
 
-def apply_depth_noise(z_true, cfg, rng, depth_min, depth_max):
-    """Noisy D435i depth (H, W) float32 in m, 0 where invalid, from the true optical-axis depth.
+# Streams of the per-pixel random numbers (render/include/orchard_render/depth.h).
+_STREAM_EDGE, _STREAM_GAUSS, _STREAM_DROPOUT = 1, 2, 3
 
-    z_true: (H, W) depth along the optical axis, inf (or <= 0) where the ray hit nothing.
-    Invalid: no hit, outside [depth_min, depth_max] after noise, random dropouts, blob holes,
-    dropouts on discontinuities.
-    """
-    z_true = np.asarray(z_true, dtype=np.float32)
+
+@lru_cache(maxsize=1)
+def _gauss_table():
+    """65536 standard-normal quantiles: a pixel's Gaussian draw is one of them, picked by 16 bits
+    of its hash (truncated at +-4.3 sigma, which a 0.5 % z^2 error never reaches in range)."""
+    from scipy.special import ndtri
+    return ndtri((np.arange(65536) + 0.5) / 65536.0).astype(np.float32)
+
+
+def _pixel_hash(idx, seed, stream):
+    """NumPy twin of orchard_render::pixelHash: uint32 hash of pixel indices under a seed."""
+    with np.errstate(over="ignore"):
+        h = idx * np.uint32(0x9E3779B1) ^ np.uint32((stream * 0x85EBCA6B) & 0xFFFFFFFF)
+        h ^= h >> np.uint32(16)
+        h *= np.uint32(0x7FEB352D)
+        h ^= h >> np.uint32(15)
+        h ^= np.uint32(seed)
+        h *= np.uint32(0x846CA68B)
+        h ^= h >> np.uint32(16)
+    return h
+
+
+def _uniform01(h):
+    return (h >> np.uint32(8)).astype(np.int32).astype(np.float32) * np.float32(1.0 / 16777216.0)
+
+
+def _noise_numpy(z_true, cfg, seed, depth_min, depth_max):
     h, w = z_true.shape
-    # Beyond the reach no noise can bring a depth back under depth_max: treat it as no return.
     valid = np.isfinite(z_true) & (z_true > 0) & (z_true <= noise_reach(cfg, depth_max))
-    z = np.where(valid, z_true, np.float32(0.0))
-
+    z = np.where(valid, z_true, np.float32(0.0)).astype(np.float32)
+    idx = np.arange(h * w, dtype=np.uint32).reshape(h, w)
+    keep = valid
     if cfg.edge_dropout_prob > 0:
-        # Why all edges, not only valid ones: the draws then do not depend on what lies beyond
-        # the reach, so a ray cast cut there (Renderer.render_depth) gives the very same noise.
-        edge_idx = np.flatnonzero(discontinuities(z, cfg.edge_threshold))
-        drop = edge_idx[rng.random(len(edge_idx), dtype=np.float32) < cfg.edge_dropout_prob]
-        valid.flat[drop] = False
-
+        edge = discontinuities(z, cfg.edge_threshold)
+        keep &= ~(edge & (_uniform01(_pixel_hash(idx, seed, _STREAM_EDGE)) < np.float32(cfg.edge_dropout_prob)))
     if cfg.rms_coeff > 0:
-        z = z + rng.standard_normal((h, w), dtype=np.float32) * (np.float32(cfg.rms_coeff) * z * z)
-
+        g = _gauss_table()[_pixel_hash(idx, seed, _STREAM_GAUSS) >> np.uint32(16)]
+        z = z + g * (np.float32(cfg.rms_coeff) * z * z)
     if cfg.dropout_prob > 0:
-        # Why binomial + indices: drawing a uniform per pixel costs more than the whole noise.
-        k = rng.binomial(h * w, cfg.dropout_prob)
-        valid.flat[rng.integers(0, h * w, k)] = False
+        keep &= _uniform01(_pixel_hash(idx, seed, _STREAM_DROPOUT)) >= np.float32(cfg.dropout_prob)
+    keep &= (z >= np.float32(depth_min)) & (z <= np.float32(depth_max))
+    return np.where(keep, z, np.float32(0.0)).astype(np.float32)
 
+
+def _noise_native(lib, z_true, cfg, seed, depth_min, depth_max):
+    h, w = z_true.shape
+    params = np.array([cfg.rms_coeff, cfg.dropout_prob, cfg.edge_threshold, cfg.edge_dropout_prob,
+                       noise_reach(cfg, depth_max), depth_min, depth_max], dtype=np.float32)
+    out = np.empty((h, w), dtype=np.float32)
+    lib.orr_depth_noise(np.ascontiguousarray(z_true), w, h, params, seed, _gauss_table(), out)
+    return out
+
+
+def apply_depth_noise(z_true, cfg, rng, depth_min, depth_max):
+    """Noisy D435i depth (H, W) float32 in m, 0 = invalid, from the true depth z_true (H, W) (m,
+    along the optical axis), inf (or <= 0) where the ray hit nothing.
+
+    Invalid: no hit, outside [depth_min, depth_max] after noise, random dropouts, blob holes,
+    dropouts on discontinuities. The per-pixel draws are counter-based (a hash of the pixel and
+    one seed drawn from rng per frame), so the compiled path (liborchard_render) and the NumPy
+    one give the same bits, and a draw never depends on what lies beyond the depth reach.
+    """
+    from . import native
+    z_true = np.ascontiguousarray(z_true, dtype=np.float32)
+    h, w = z_true.shape
+    seed = int(rng.integers(0, 2 ** 32))
+    if native.available():
+        out = _noise_native(native.library(), z_true, cfg, seed, depth_min, depth_max)
+    else:
+        out = _noise_numpy(z_true, cfg, seed, depth_min, depth_max)
     n_holes = rng.poisson(cfg.hole_count) if cfg.hole_count > 0 else 0
     if n_holes:
         mask = np.zeros((h, w), dtype=np.uint8)
@@ -111,10 +157,8 @@ def apply_depth_noise(z_true, cfg, rng, depth_min, depth_max):
             centre = (int(rng.integers(0, w)), int(rng.integers(0, h)))
             axes = tuple(max(1, int(round(cfg.hole_radius_px * a))) for a in rng.uniform(0.5, 1.5, 2))
             cv2.ellipse(mask, centre, axes, float(rng.uniform(0.0, 180.0)), 0.0, 360.0, 1, -1)
-        valid &= mask == 0
-
-    valid &= (z >= depth_min) & (z <= depth_max)
-    return np.where(valid, z, np.float32(0.0)).astype(np.float32, copy=False)
+        out[mask != 0] = 0.0
+    return out
 
 
 def to_depth_image_mm(z):
@@ -162,3 +206,26 @@ def colorize_cloud(cloud, T_color_depth, color_intr, rgb):
     idx = np.flatnonzero(ok)
     out[idx] = rgb[v[idx].astype(np.int64), u[idx].astype(np.int64)]
     return out.reshape(cloud.shape)
+
+
+def coloured_cloud(depth, depth_intr, T_color_depth, color_intr, rgb):
+    """(cloud, cloud_rgb): depth_to_cloud and colorize_cloud in one pass, compiled where
+    liborchard_render loads (the NumPy functions otherwise)."""
+    from . import native
+    depth = np.ascontiguousarray(depth, dtype=np.float32)
+    if not native.available():
+        cloud = depth_to_cloud(depth, depth_intr)
+        return cloud, colorize_cloud(cloud, T_color_depth, color_intr, rgb)
+    if depth.shape != (depth_intr.height, depth_intr.width):
+        raise ValueError("depth image %s does not match intrinsics %dx%d"
+                         % (depth.shape, depth_intr.width, depth_intr.height))
+    h, w = depth.shape
+    T = np.asarray(T_color_depth, dtype=np.float64)
+    cloud = np.empty((h, w, 3), dtype=np.float32)
+    cloud_rgb = np.empty((h, w, 3), dtype=np.uint8)
+    kd = np.array([depth_intr.fx, depth_intr.fy, depth_intr.cx, depth_intr.cy], dtype=np.float64)
+    kc = np.array([color_intr.fx, color_intr.fy, color_intr.cx, color_intr.cy], dtype=np.float64)
+    native.library().orr_coloured_cloud(depth, w, h, kd, np.ascontiguousarray(T[:3, :3]),
+                                        np.ascontiguousarray(T[:3, 3]), kc, color_intr.width, color_intr.height,
+                                        np.ascontiguousarray(rgb, dtype=np.uint8), cloud, cloud_rgb)
+    return cloud, cloud_rgb

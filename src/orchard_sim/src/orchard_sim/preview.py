@@ -20,7 +20,7 @@ from .frame_truth import TreeVertexIndex, tree_boxes
 from .lighting import lighting_for_day
 from .mesh import build_mesh
 from .orchard import generate_world, row_frame
-from .renderer import Renderer
+from .raster import make_renderer
 from .world import MATERIAL_FOREST_LEAF, OWNER_FOREST, OWNER_VEGETATION
 from .world_config import WorldConfig
 
@@ -71,7 +71,7 @@ def render_preview(world_cfg=None, path="world.png", camera=None, resolution=(12
     camera = PreviewCamera() if camera is None else camera
     world = generate_world(world_cfg)
     mesh = build_mesh(world)
-    renderer = Renderer(mesh, lighting_for_day(world_cfg.day), seed=world_cfg.seed)
+    renderer = make_renderer(mesh, lighting_for_day(world_cfg.day), seed=world_cfg.seed)
     index = TreeVertexIndex(mesh)
     cam = CameraConfig()
     w, h = resolution

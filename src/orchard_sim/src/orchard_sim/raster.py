@@ -11,11 +11,12 @@ per lit pixel instead): shadow edges can differ by a texel of that map.
 ``make_renderer`` picks it, or the ray caster where the library is not built.
 """
 import ctypes
-import os
 
 import numpy as np
 
 from .depth_noise import apply_depth_noise, noise_reach
+from .native import NativeUnavailable as RasterUnavailable
+from .native import library
 from .renderer import OWNER_SKY, View
 from .shading import _SRGB_LUT, Shader
 from .world import OWNER_GROUND
@@ -24,65 +25,6 @@ NEAR = 1.0e-3           # m: closest optical depth seen (the ray caster sees fro
 CHUNK_SIZE = 2.0        # m: side of the ground-plane cells the mesh is culled by
 SHADOW_MAP_SIZE = 4096  # texels per side of the sun's depth map
 _SHADOW_OFFSET = 2.0e-3  # m along the normal, as the ray caster's shadow rays start
-LIBRARY = "liborchard_render.so"
-
-_f32p = np.ctypeslib.ndpointer(np.float32, flags="C_CONTIGUOUS")
-_f64p = np.ctypeslib.ndpointer(np.float64, flags="C_CONTIGUOUS")
-_i32p = np.ctypeslib.ndpointer(np.int32, flags="C_CONTIGUOUS")
-_i16p = np.ctypeslib.ndpointer(np.int16, flags="C_CONTIGUOUS")
-_u8p = np.ctypeslib.ndpointer(np.uint8, flags="C_CONTIGUOUS")
-_lib = None
-
-
-class RasterUnavailable(RuntimeError):
-    """The compiled rasteriser (liborchard_render.so) could not be loaded."""
-
-
-def _library_paths():
-    """Where catkin puts the library: LD_LIBRARY_PATH (devel/lib), each CMAKE_PREFIX_PATH's lib."""
-    dirs = os.environ.get("LD_LIBRARY_PATH", "").split(os.pathsep)
-    dirs += [os.path.join(p, "lib") for p in os.environ.get("CMAKE_PREFIX_PATH", "").split(os.pathsep) if p]
-    here = os.path.dirname(os.path.abspath(__file__))
-    # A workspace checkout: src/orchard_sim/src/orchard_sim -> devel/lib
-    dirs.append(os.path.normpath(os.path.join(here, "..", "..", "..", "..", "devel", "lib")))
-    return [os.path.join(d, LIBRARY) for d in dirs if d]
-
-
-def library():
-    """The loaded liborchard_render (ctypes), its functions typed; RasterUnavailable if none."""
-    global _lib
-    if _lib is not None:
-        return _lib
-    tried = []
-    for path in _library_paths():
-        if not os.path.isfile(path):
-            continue
-        try:
-            lib = ctypes.CDLL(path)
-            break
-        except OSError as exc:
-            tried.append("%s: %s" % (path, exc))
-    else:
-        raise RasterUnavailable("%s not found (build the workspace: make build)%s"
-                                % (LIBRARY, "; " + "; ".join(tried) if tried else ""))
-    vp, ci, cf, cd = ctypes.c_void_p, ctypes.c_int, ctypes.c_float, ctypes.c_double
-    lib.orr_scene_create.restype = vp
-    lib.orr_scene_create.argtypes = [_f32p, ci, _i32p, ci, _f32p, _i32p, cf, ctypes.c_char_p, ci]
-    lib.orr_scene_destroy.argtypes = [vp]
-    lib.orr_shadow_create.restype = vp
-    lib.orr_shadow_create.argtypes = [vp, _f32p, ci, ci]
-    lib.orr_shadow_texel.restype = cf
-    lib.orr_shadow_texel.argtypes = [vp]
-    lib.orr_shadow_destroy.argtypes = [vp]
-    lib.orr_render.restype = ci
-    lib.orr_render.argtypes = [vp, _f64p, _f64p, _f64p, ci, ci, cd, cd, _f32p, _i32p]
-    lib.orr_ids.argtypes = [vp, _i32p, ci, ctypes.c_int32, _i32p, _i32p]
-    lib.orr_shade.argtypes = [vp, _f64p, _f64p, _f64p, ci, ci, _f32p, ci, _i16p, vp, cf, ctypes.c_uint32,
-                              _f32p, _i32p, _u8p]
-    _lib = lib
-    return lib
-
-
 class RasterRenderer:
     """``renderer.Renderer``'s frames (``render``, ``render_depth``) by scan conversion."""
 

@@ -11,6 +11,7 @@ class SimConfig:
     real_time_factor: float = 1.0    # sim s per wall s; 0 = as fast as possible
     camera_enabled: bool = True      # render and publish the D435i streams
     noise_seed: int = -1             # depth-noise seed; -1 = the world seed
+    renderer: str = "auto"           # raster (compiled scan converter) | raycast (Embree) | auto
 
     def __post_init__(self):
         self.validate()
@@ -22,6 +23,8 @@ class SimConfig:
         if not isinstance(self.camera_enabled, bool):
             raise ConfigError("sim/camera_enabled", self.camera_enabled, "true or false")
         check_int("sim/noise_seed", self.noise_seed, -1)
+        if self.renderer not in ("auto", "raster", "raycast"):
+            raise ConfigError("sim/renderer", self.renderer, "auto, raster or raycast")
 
     @classmethod
     def from_dict(cls, values):

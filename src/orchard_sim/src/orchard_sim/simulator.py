@@ -15,15 +15,18 @@ from .camera_model import (Intrinsics, T_base_camera_link, T_link_color_optical,
 from .collision import CollisionChecker
 from .config_check import ConfigError
 from .camera_model import invert
-from .depth_noise import apply_depth_noise, colorize_cloud, depth_to_cloud
+from .depth_noise import apply_depth_noise, coloured_cloud
 from .drone import DroneState, KinematicDrone
 from .frame_truth import TreeVertexIndex, tree_boxes
 from .goal import ACTIVE, IDLE, PREEMPTED, GoalStatus, GoalTracker, land_goal, takeoff_goal
 from .lighting import lighting_for_day
 from .mesh import build_mesh
-from .renderer import Renderer
+from .raster import make_renderer
 
 _EPS = 1e-9
+
+# What a frame can carry; render_frame renders only what the asked streams need.
+STREAMS = ("color", "aligned_depth", "depth", "cloud", "truth")
 
 
 @dataclass
@@ -34,13 +37,15 @@ class CameraFrame:
     gimbal_pitch: float
     T_map_color_optical: np.ndarray
     T_map_depth_optical: np.ndarray
-    color: np.ndarray                 # (Hc, Wc, 3) uint8 RGB
-    aligned_depth: np.ndarray         # (Hc, Wc) float32 m, 0 = invalid (depth seen from the colour camera)
-    depth: np.ndarray                 # (Hd, Wd) float32 m, 0 = invalid
-    cloud_xyz: np.ndarray             # (Hd, Wd, 3) float32, depth optical frame, NaN = invalid
-    cloud_rgb: np.ndarray             # (Hd, Wd, 3) uint8
-    truth: list                       # frame_truth.TreeBox for the colour image
-    render_time: float = 0.0          # wall seconds spent rendering this frame
+    # Each stream is None when it was not asked for (render_frame's ``streams``).
+    color: Optional[np.ndarray]          # (Hc, Wc, 3) uint8 RGB
+    aligned_depth: Optional[np.ndarray]  # (Hc, Wc) float32 m, 0 = invalid (depth seen from the colour camera)
+    depth: Optional[np.ndarray]          # (Hd, Wd) float32 m, 0 = invalid
+    cloud_xyz: Optional[np.ndarray]      # (Hd, Wd, 3) float32, depth optical frame, NaN = invalid
+    cloud_rgb: Optional[np.ndarray]      # (Hd, Wd, 3) uint8
+    truth: Optional[list]                # frame_truth.TreeBox for the colour image
+    render_time: float = 0.0             # wall seconds spent rendering this frame
+    index: int = 0                       # k of the frame's stamp k / fps
 
 
 @dataclass
@@ -73,7 +78,8 @@ def default_home(world, offset=2.0):
 class Simulator:
     """World + kinematic drone + simulated D435i, stepped by `step()`."""
 
-    def __init__(self, world, drone_cfg, camera_cfg, sim_cfg, lighting=None):
+    def __init__(self, world, drone_cfg, camera_cfg, sim_cfg, lighting=None, log=None):
+        """log: called with a line when the renderer falls back to ray casting."""
         import time as _time
         self._wall = _time.perf_counter
         self.world = world
@@ -83,10 +89,11 @@ class Simulator:
         self.lighting = lighting or lighting_for_day(world.config.day)
         self.mesh = build_mesh(world)
         seed = world.config.seed if sim_cfg.noise_seed < 0 else sim_cfg.noise_seed
-        self.renderer = Renderer(self.mesh, self.lighting, seed=seed)
+        self.renderer = make_renderer(self.mesh, self.lighting, backend=sim_cfg.renderer, log=log, seed=seed)
         self.tree_index = TreeVertexIndex(self.mesh)
         self.collision_checker = CollisionChecker(world)
-        self.rng = camera_cfg.noise.make_rng(seed)
+        self._noise_seed = seed if camera_cfg.noise.seed < 0 else camera_cfg.noise.seed
+        self.streams = set(STREAMS)    # what step() renders (sim_node narrows it to the subscribed)
 
         hx, hy, hyaw = default_home(world)
         if drone_cfg.home_x is not None:
@@ -178,7 +185,7 @@ class Simulator:
             result.odom_due = True
             self._next_odom += self._odom_period
         if self.camera_enabled and self._next_frame <= self.time + _EPS:
-            result.frames.append(self.render_frame())
+            result.frames.append(self.render_frame(self.streams))
             self._next_frame += self._frame_period
         return result
 
@@ -209,23 +216,42 @@ class Simulator:
         T_ml = T_mb @ T_base_camera_link(s.gimbal_pitch, self.camera_cfg)
         return T_mb, T_ml @ T_link_color_optical(self.camera_cfg), T_ml @ T_link_depth_optical()
 
-    def render_frame(self):
+    def _rng(self, index, stream):
+        # Why a generator per frame and stream: a frame's noise is then the same whichever other
+        # streams are rendered (subscribed) and whatever frames came before it.
+        return np.random.default_rng([self._noise_seed, index, STREAMS.index(stream)])
+
+    def render_frame(self, streams=STREAMS):
+        """The CameraFrame at the current pose with the asked ``streams`` (of STREAMS)."""
         start = self._wall()
+        streams = set(streams)
+        unknown = streams - set(STREAMS)
+        if unknown:
+            raise ValueError("unknown camera streams %s: choose from %s" % (sorted(unknown), ", ".join(STREAMS)))
         cfg = self.camera_cfg
+        index = int(round(self.time / self._frame_period))
         T_mb, T_mc, T_md = self.camera_poses()
-        view = self.renderer.render(T_mc, self.color_intr, want_color=True)
-        aligned = apply_depth_noise(view.z, cfg.noise, self.rng, cfg.depth_min, cfg.depth_max)
-        depth, _ = self.renderer.render_depth(T_md, self.depth_intr, cfg.noise, self.rng,
-                                              cfg.depth_min, cfg.depth_max, want_rgb=False)
-        cloud = depth_to_cloud(depth, self.depth_intr)
-        # Texture the cloud from the colour image, as realsense-ros does (and 10x cheaper than shading).
-        cloud_rgb = colorize_cloud(cloud, invert(T_mc) @ T_md, self.color_intr, view.rgb)
+        shaded = bool(streams & {"color", "cloud"})
+        view = None
+        if shaded or streams & {"aligned_depth", "truth"}:
+            view = self.renderer.render(T_mc, self.color_intr, want_color=shaded, rng=self._rng(index, "color"))
+        aligned = depth = cloud = cloud_rgb = truth = None
+        if "aligned_depth" in streams:
+            aligned = apply_depth_noise(view.z, cfg.noise, self._rng(index, "aligned_depth"), cfg.depth_min,
+                                        cfg.depth_max)
+        if streams & {"depth", "cloud"}:
+            depth, _ = self.renderer.render_depth(T_md, self.depth_intr, cfg.noise, self._rng(index, "depth"),
+                                                  cfg.depth_min, cfg.depth_max, want_rgb=False)
+        if "cloud" in streams:
+            # Texture the cloud from the colour image, as realsense-ros does.
+            cloud, cloud_rgb = coloured_cloud(depth, self.depth_intr, invert(T_mc) @ T_md, self.color_intr, view.rgb)
+        if "truth" in streams:
+            truth = tree_boxes(self.world, self.mesh, T_mc, self.color_intr, view, cfg.depth_max, index=self.tree_index)
         frame = CameraFrame(
             stamp=self.time, T_map_base=T_mb, gimbal_pitch=self.drone.state.gimbal_pitch,
-            T_map_color_optical=T_mc, T_map_depth_optical=T_md, color=view.rgb,
-            aligned_depth=aligned, depth=depth, cloud_xyz=cloud, cloud_rgb=cloud_rgb,
-            truth=tree_boxes(self.world, self.mesh, T_mc, self.color_intr, view, cfg.depth_max,
-                             index=self.tree_index))
+            T_map_color_optical=T_mc, T_map_depth_optical=T_md, color=view.rgb if "color" in streams else None,
+            aligned_depth=aligned, depth=depth if "depth" in streams else None, cloud_xyz=cloud,
+            cloud_rgb=cloud_rgb, truth=truth, index=index)
         frame.render_time = self._wall() - start
         self.frames_rendered += 1
         return frame

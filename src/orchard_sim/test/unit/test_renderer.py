@@ -1,4 +1,5 @@
-"""Ray-casting renderer: exact depth, depth range, colour, owner mask, shadows."""
+"""Both renderers of the simulated D435i (the Embree ray caster and the compiled rasteriser):
+exact depth, depth range, colour, owner mask, shadows."""
 import math
 
 import numpy as np
@@ -9,13 +10,20 @@ from orchard_sim import camera_model as cm
 from orchard_sim import world as W
 from orchard_sim.depth_noise import DepthNoiseConfig
 from orchard_sim.lighting import Lighting, lighting_for_day
+from orchard_sim.raster import make_renderer
 from orchard_sim.renderer import OWNER_SKY, Renderer
 
 INTR = cm.Intrinsics.from_fov(160, 90, 87.0, 58.0)
 
 
-def test_wall_at_known_distance_renders_that_depth_exactly():
-    r = Renderer(wall_x(2.5, -20, 20, -20, 20), Lighting())
+@pytest.fixture(params=["raycast", "raster"])
+def make(request):
+    """The renderer class under test, as a factory with Renderer's arguments."""
+    return lambda mesh, lighting, **kw: make_renderer(mesh, lighting, backend=request.param, **kw)
+
+
+def test_wall_at_known_distance_renders_that_depth_exactly(make):
+    r = make(wall_x(2.5, -20, 20, -20, 20), Lighting())
     view = r.render(look_from(0, 0, 0), INTR, want_color=False)
     assert view.rgb is None and view.z.dtype == np.float32 and view.z.shape == (90, 160)
     np.testing.assert_allclose(view.z, 2.5, rtol=1e-6)
@@ -29,8 +37,8 @@ def test_wall_at_known_distance_renders_that_depth_exactly():
     np.testing.assert_allclose(view.z.ravel(), expected, rtol=1e-5)
 
 
-def test_ground_depth_matches_the_analytic_plane():
-    r = Renderer(ground(), Lighting())
+def test_ground_depth_matches_the_analytic_plane(make):
+    r = make(ground(), Lighting())
     T = look_from(0, 0, 1.5, pitch=0.6)
     view = r.render(T, INTR, want_color=False)
     d = cm.pixel_rays(INTR) @ T[:3, :3].T
@@ -42,13 +50,13 @@ def test_ground_depth_matches_the_analytic_plane():
     assert np.all(view.owner.ravel()[d[:, 2] >= 0] == OWNER_SKY)
 
 
-def test_wall_beyond_3m_gives_no_depth_and_within_gives_exact_depth():
-    r = Renderer(wall_x(3.2, -20, 20, -20, 20), Lighting())
+def test_wall_beyond_3m_gives_no_depth_and_within_gives_exact_depth(make):
+    r = make(wall_x(3.2, -20, 20, -20, 20), Lighting())
     z, rgb = r.render_depth(look_from(0, 0, 0), INTR, DepthNoiseConfig.noiseless(), np.random.default_rng(0),
                             0.28, 3.0)
     assert z.dtype == np.float32 and not z.any()
     assert rgb.shape == (90, 160, 3) and rgb.dtype == np.uint8 and rgb.any()
-    r = Renderer(wall_x(2.9, -20, 20, -20, 20), Lighting())
+    r = make(wall_x(2.9, -20, 20, -20, 20), Lighting())
     z, rgb = r.render_depth(look_from(0, 0, 0), INTR, DepthNoiseConfig.noiseless(), np.random.default_rng(0),
                             0.28, 3.0, want_rgb=False)
     assert rgb is None
@@ -57,8 +65,8 @@ def test_wall_beyond_3m_gives_no_depth_and_within_gives_exact_depth():
     assert 0.5 < (z > 0).mean() < 1.0 and z.max() <= 3.0 # noisy: dropouts and > 3 m removed
 
 
-def test_sky_above_the_horizon_is_brighter_and_bluer_than_the_ground():
-    r = Renderer(ground(), lighting_for_day(0))
+def test_sky_above_the_horizon_is_brighter_and_bluer_than_the_ground(make):
+    r = make(ground(), lighting_for_day(0))
     view = r.render(look_from(0, 0, 1.5), cm.Intrinsics.from_fov(320, 180, 87.0, 58.0))
     rgb = view.rgb.astype(float)
     sky, grass = rgb[view.owner == OWNER_SKY], rgb[view.owner == W.OWNER_GROUND]
@@ -69,9 +77,9 @@ def test_sky_above_the_horizon_is_brighter_and_bluer_than_the_ground():
     assert grass.std(axis=0).mean() > 2                   # textured ground
 
 
-def test_owner_mask_matches_the_projected_patch():
+def test_owner_mask_matches_the_projected_patch(make):
     patch = wall_x(2.0, -0.5, 0.5, -0.3, 0.3, owner=7, material=W.MATERIAL_BARK)
-    r = Renderer(merge(patch, wall_x(5.0, -20, 20, -20, 20)), Lighting())
+    r = make(merge(patch, wall_x(5.0, -20, 20, -20, 20)), Lighting())
     view = r.render(look_from(0, 0, 0), INTR)
     rays = cm.pixel_rays(INTR).reshape(90, 160, 3)
     # Optical x right = -y map, optical y down = -z map; the patch spans |y| <= 0.5, |z| <= 0.3 at x = 2.
@@ -111,28 +119,28 @@ def _ground_halves(view, T):
     return grey[x < -0.1].mean(), grey[x > 0.1].mean()
 
 
-def test_cast_shadows_darken_the_ground_and_can_be_turned_off():
+def test_cast_shadows_darken_the_ground_and_can_be_turned_off(make):
     mesh, sun = _shadow_scene()
     T = look_from(0, 0, 1.0, pitch=math.pi / 2)
-    lit, shaded = _ground_halves(Renderer(mesh, sun, shadows=True).render(T, INTR), T)
+    lit, shaded = _ground_halves(make(mesh, sun, shadows=True).render(T, INTR), T)
     assert shaded < 0.75 * lit
-    lit, shaded = _ground_halves(Renderer(mesh, sun, shadows=False).render(T, INTR), T)
+    lit, shaded = _ground_halves(make(mesh, sun, shadows=False).render(T, INTR), T)
     assert shaded == pytest.approx(lit, rel=0.1)
 
 
-def test_colour_is_deterministic_per_seed_and_differs_between_days():
+def test_colour_is_deterministic_per_seed_and_differs_between_days(make):
     mesh = merge(ground(), wall_x(6.0, -20, 20, 0, 3))
     T = look_from(0, 0, 1.5)
-    a = Renderer(mesh, lighting_for_day(0), seed=3).render(T, INTR).rgb
-    b = Renderer(mesh, lighting_for_day(0), seed=3).render(T, INTR).rgb
-    c = Renderer(mesh, lighting_for_day(5), seed=3).render(T, INTR).rgb
+    a = make(mesh, lighting_for_day(0), seed=3).render(T, INTR).rgb
+    b = make(mesh, lighting_for_day(0), seed=3).render(T, INTR).rgb
+    c = make(mesh, lighting_for_day(5), seed=3).render(T, INTR).rgb
     assert np.array_equal(a, b)
     assert np.abs(a.astype(int) - c.astype(int)).mean() > 5
 
 
-def test_texture_is_keyed_on_the_world_not_the_pixel():
+def test_texture_is_keyed_on_the_world_not_the_pixel(make):
     # Shift the camera by whole pixels' worth of ground: the same ground point keeps its colour.
-    r = Renderer(ground(), Lighting(), shadows=False)
+    r = make(ground(), Lighting(), shadows=False)
     r.shader.sensor_noise_levels = 0
     intr = cm.Intrinsics.from_fov(100, 100, 60.0, 60.0)
     step = 1.0 / intr.fx                                  # 1 px at 1 m height, looking down
@@ -143,15 +151,13 @@ def test_texture_is_keyed_on_the_world_not_the_pixel():
     assert np.abs(a[:, 10:] - a[:, :-10]).mean() > 1     # and it is not uniform
 
 
-def test_default_world_smoke():
-    orchard = pytest.importorskip("orchard_sim.orchard")
-    mesh_mod = pytest.importorskip("orchard_sim.mesh")
-    if not hasattr(orchard, "generate_world") or not hasattr(mesh_mod, "build_mesh"):
-        pytest.skip("orchard.generate_world / mesh.build_mesh not written yet")
+def test_default_world_smoke(make):
+    from orchard_sim import mesh as mesh_mod
+    from orchard_sim import orchard
     world = orchard.generate_world()
     mesh = mesh_mod.build_mesh(world)
     cfg = cm.CameraConfig()
-    r = Renderer(mesh, lighting_for_day(0))
+    r = make(mesh, lighting_for_day(0))
     tree = world.trees[0]
     # Between the first two rows, 2 m from the first tree, looking at it.
     x, y = tree.x, tree.y + 2.0
@@ -165,10 +171,10 @@ def test_default_world_smoke():
     assert rgb.std() > 10
 
 
-def test_max_depth_stops_rays_without_changing_the_noisy_depth():
+def test_max_depth_stops_rays_without_changing_the_noisy_depth(make):
     # Near wall in the lower half; beyond 3 m two walls with an edge between them (left / right).
     mesh = merge(wall_x(2.0, -20, 20, -20, 0.0), wall_x(5.0, 0.0, 20, -20, 20), wall_x(8.0, -20, 20, -20, 20))
-    r = Renderer(mesh, Lighting())
+    r = make(mesh, Lighting())
     T = look_from(0, 0, 0)
     full = r.render(T, INTR, want_color=False)
     near = r.render(T, INTR, want_color=False, max_depth=3.0)

@@ -34,6 +34,19 @@ void orr_shade(void* scene, const double* R, const double* t, const double* intr
                const float* light, int noise_levels, const int16_t* lut, void* shadow, float shadow_offset,
                uint32_t seed, const float* z, const int32_t* draw_tri, uint8_t* rgb);
 
+// depth_noise.apply_depth_noise without its blob holes: params = rms_coeff, dropout_prob,
+// edge_threshold, edge_dropout_prob, reach, depth_min, depth_max; gauss: 65536 quantiles.
+void orr_depth_noise(const float* z, int w, int h, const float* params, uint32_t seed, const float* gauss, float* out);
+
+// depth_noise.depth_to_cloud + colorize_cloud: K_depth / K_colour = fx, fy, cx, cy; R (9), t (3)
+// map depth-optical points into the colour optical frame.
+void orr_coloured_cloud(const float* depth, int w, int h, const double* K_depth, const double* R, const double* t,
+                        const double* K_colour, int colour_w, int colour_h, const uint8_t* colour, float* cloud,
+                        uint8_t* cloud_rgb);
+
+// The instruction set the per-pixel loops run on: "avx2" or "baseline".
+const char* orr_isa(void);
+
 #ifdef __cplusplus
 }
 #endif

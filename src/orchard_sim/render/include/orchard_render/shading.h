@@ -38,11 +38,12 @@ inline float floorFast(float x) {
 // waves need no more, and libm's sin costs more than the rest of the shading.
 inline float fastSin(float x) {
   x -= 6.28318531f * floorFast(x * 0.159154943f + 0.5f);
-  x = x < -3.14159265f ? -3.14159265f : (x > 3.14159265f ? 3.14159265f : x);
-  if (x > 1.57079633f)
-    x = 3.14159265f - x;
-  else if (x < -1.57079633f)
-    x = -3.14159265f - x;
+  x = x < -3.14159265f ? -3.14159265f : x;
+  x = x > 3.14159265f ? 3.14159265f : x;
+  // Selects, not branches: the loops that call it become SIMD.
+  const float above = 3.14159265f - x, below = -3.14159265f - x;
+  x = x > 1.57079633f ? above : x;
+  x = x < -1.57079633f ? below : x;
   const float x2 = x * x;
   return x * (1.0f + x2 * (-0.166666667f + x2 * (0.00833333310f + x2 * -0.000198408738f)));
 }
