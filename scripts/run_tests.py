@@ -20,10 +20,12 @@ import xml.etree.ElementTree as ET
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
 RESULTS = os.path.join(ROOT, "build", "test_results_all")
+SLOWEST = 10     # test cases listed by time at the end
 
 
-def count_junit(path):
-    """(passed, failed, skipped, failed_names) of one JUnit XML file."""
+def count_junit(path, timings=None):
+    """(passed, failed, skipped, failed_names) of one JUnit XML file; appends (seconds, name) of
+    every test case to ``timings`` when given."""
     try:
         tree = ET.parse(path)
     except (ET.ParseError, OSError) as exc:
@@ -32,6 +34,11 @@ def count_junit(path):
     names = []
     for case in tree.getroot().iter("testcase"):
         name = "%s.%s" % (case.get("classname", ""), case.get("name", ""))
+        if timings is not None:
+            try:
+                timings.append((float(case.get("time", "0") or 0.0), name))
+            except ValueError:
+                pass
         if case.find("failure") is not None or case.find("error") is not None:
             failed += 1
             names.append(name)
@@ -46,9 +53,11 @@ class Tally:
     def __init__(self):
         self.passed = self.failed = self.skipped = 0
         self.failed_names = []
+        self.timings = []          # (seconds, test case) of every case with a result
+        self.suites = []           # (kind, seconds)
 
     def add_file(self, path):
-        p, f, s, names = count_junit(path)
+        p, f, s, names = count_junit(path, self.timings)
         self.passed += p
         self.failed += f
         self.skipped += s
@@ -74,12 +83,15 @@ def run_gtests(tally, args):
     out = os.path.join(ROOT, "build", "test_results")
     subprocess.run(["rm", "-rf", out])
     log = os.path.join(RESULTS, "gtest.log")
+    start = time.time()
     rc = run(["catkin_make", "-j%d" % args.jobs, "run_tests"], log)
     files = sorted(glob.glob(os.path.join(out, "*", "gtest-*.xml")))
-    before = tally.failed
+    before_p, before = tally.passed, tally.failed
     for f in files:
         tally.add_file(f)
-    print("[gtest]   %d result files (log: %s)" % (len(files), os.path.relpath(log, ROOT)))
+    print("[gtest]   %d result files, %d passed, %d failed  %.0f s (log: %s)"
+          % (len(files), tally.passed - before_p, tally.failed - before, time.time() - start,
+             os.path.relpath(log, ROOT)))
     if rc != 0 and tally.failed == before:
         tally.add_failure("catkin_make run_tests exited %d" % rc)
 
@@ -170,12 +182,17 @@ def main():
     kinds = args.only or ["gtest", "pytest", "rostest"]
     tally = Tally()
     start = time.time()
-    if "gtest" in kinds:
-        run_gtests(tally, args)
-    if "pytest" in kinds:
-        run_pytest(tally, args)
-    if "rostest" in kinds:
-        run_rostests(tally, args)
+    for kind, runner in (("gtest", run_gtests), ("pytest", run_pytest), ("rostest", run_rostests)):
+        if kind in kinds:
+            began = time.time()
+            runner(tally, args)
+            tally.suites.append((kind, time.time() - began))
+    print("[run_tests] time per kind: %s" % ", ".join("%s %.0f s" % ks for ks in tally.suites))
+    slowest = sorted(tally.timings, reverse=True)[:SLOWEST]
+    if slowest:
+        print("[run_tests] slowest tests:")
+        for seconds, name in slowest:
+            print("  %7.1f s  %s" % (seconds, name))
     for name in tally.failed_names:
         print("FAILED: %s" % name)
     total = tally.passed + tally.failed

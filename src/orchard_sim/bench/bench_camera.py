@@ -12,7 +12,9 @@ and the mission's 848x480 depth + 640x480 colour) and each renderer, the median 
   truth        the per-frame tree boxes
   frame        all of the above, i.e. one Simulator frame, and the frame rate it allows
 
-The ray caster is the baseline: "x" figures are its time over the rasteriser's.
+The baseline is the renderer as it was before the compiled paths: the Embree ray caster with
+the NumPy noise model and cloud (the same bits as the compiled ones); "x" figures are its time
+over the rasteriser's.
 """
 import math
 import os
@@ -89,7 +91,11 @@ def main():
         di = cm.Intrinsics.from_fov(dw, dh, *cm.D435I_FOV_DEG[("depth", dw, dh)])
         ci = cm.Intrinsics.from_fov(cw, ch, *cm.D435I_FOV_DEG[("color", cw, ch)])
         fast = stage_times(raster, world, m, index, cfg, pose, di, ci, REPEAT)
-        base = stage_times(raycast, world, m, index, cfg, pose, di, ci, 3)
+        native.available, compiled = (lambda: False), native.available   # the NumPy paths
+        try:
+            base = stage_times(raycast, world, m, index, cfg, pose, di, ci, 3)
+        finally:
+            native.available = compiled
         fast_frame, base_frame = sum(fast.values()), sum(base.values())
         print("\n%s, ms per frame (median):" % name)
         print("  %-8s %12s %12s %8s" % ("stage", "rasteriser", "ray caster", "speed-up"))
