@@ -1,10 +1,19 @@
 #include "orchard_render/depth.h"
 
+#include "orchard_render/dispatch.h"
+
 #include <cmath>
 #include <limits>
 #include <vector>
 
+// This file is built once per instruction set (dispatch.h); the pragma comes after every
+// include, so that inline and template code shared with the other builds stays baseline.
+#if defined(ORR_ISA_AVX2)
+#pragma GCC target("avx2")
+#endif
+
 namespace orchard_render {
+namespace ORR_ISA {
 namespace {
 
 constexpr uint32_t kStreamEdge = 1, kStreamGauss = 2, kStreamDropout = 3;
@@ -17,31 +26,47 @@ float uniform01(uint32_t h) { return static_cast<float>(static_cast<int32_t>(h >
 void applyDepthNoise(const float* z, int w, int h, const DepthNoise& cfg, uint32_t seed, const float* gauss,
                      float* out) {
   const size_t n = static_cast<size_t>(w) * h;
-  // Discontinuities are looked for on the depth within reach, as depth_noise.discontinuities.
+  // Plain loops over arrays (the compiler makes them SIMD): true depth within reach, then the
+  // discontinuities on it (as depth_noise.discontinuities), then the per-pixel draws.
   std::vector<float> zc(n);
   for (size_t i = 0; i < n; ++i) {
-    const bool valid = std::isfinite(z[i]) && z[i] > 0.0f && z[i] <= cfg.reach;
+    const bool valid = (z[i] > 0.0f) & (z[i] <= cfg.reach);    // false for NaN and inf (no branch: SIMD)
     out[i] = valid ? z[i] : 0.0f;
     zc[i] = valid ? z[i] : kFar;
   }
+  std::vector<uint8_t> edge(n, 0);
+  const float thr = cfg.edge_threshold;
   for (int r = 0; r < h; ++r) {
-    for (int c = 0; c < w; ++c) {
-      const size_t i = static_cast<size_t>(r) * w + c;
-      const float v = zc[i];
-      bool edge = false;
-      if (c > 0) edge |= std::fabs(v - zc[i - 1]) > cfg.edge_threshold;
-      if (c + 1 < w) edge |= std::fabs(v - zc[i + 1]) > cfg.edge_threshold;
-      if (r > 0) edge |= std::fabs(v - zc[i - w]) > cfg.edge_threshold;
-      if (r + 1 < h) edge |= std::fabs(v - zc[i + w]) > cfg.edge_threshold;
-      const uint32_t id = static_cast<uint32_t>(i);
-      float d = out[i];
-      bool keep = d > 0.0f;
-      if (edge && cfg.edge_dropout_prob > 0.0f) keep &= uniform01(pixelHash(id, seed, kStreamEdge)) >= cfg.edge_dropout_prob;
-      if (cfg.rms_coeff > 0.0f) d += gauss[pixelHash(id, seed, kStreamGauss) >> 16] * (cfg.rms_coeff * d * d);
-      if (cfg.dropout_prob > 0.0f) keep &= uniform01(pixelHash(id, seed, kStreamDropout)) >= cfg.dropout_prob;
-      keep &= d >= cfg.depth_min && d <= cfg.depth_max;
-      out[i] = keep ? d : 0.0f;
+    const float* row = &zc[static_cast<size_t>(r) * w];
+    uint8_t* e = &edge[static_cast<size_t>(r) * w];
+    for (int c = 1; c < w; ++c) {
+      const uint8_t step = std::fabs(row[c] - row[c - 1]) > thr;
+      e[c] |= step;
+      e[c - 1] |= step;
     }
+    if (r == 0) continue;
+    const float* up = row - w;
+    uint8_t* e_up = e - w;
+    for (int c = 0; c < w; ++c) {
+      const uint8_t step = std::fabs(row[c] - up[c]) > thr;
+      e[c] |= step;
+      e_up[c] |= step;
+    }
+  }
+  // Every draw is made even where its probability or sigma is 0 (which then changes nothing):
+  // no branch in the loop, so it becomes SIMD.
+  std::vector<uint32_t> gauss_index(n);
+  for (size_t i = 0; i < n; ++i) gauss_index[i] = pixelHash(static_cast<uint32_t>(i), seed, kStreamGauss) >> 16;
+  for (size_t i = 0; i < n; ++i) {
+    const uint32_t id = static_cast<uint32_t>(i);
+    float d = out[i];
+    bool keep = d > 0.0f;
+    // Bitwise & and selects, not && and branches.
+    keep &= !((edge[i] != 0) & (uniform01(pixelHash(id, seed, kStreamEdge)) < cfg.edge_dropout_prob));
+    d += gauss[gauss_index[i]] * (cfg.rms_coeff * d * d);
+    keep &= uniform01(pixelHash(id, seed, kStreamDropout)) >= cfg.dropout_prob;
+    keep &= (d >= cfg.depth_min) & (d <= cfg.depth_max);
+    out[i] = keep ? d : 0.0f;
   }
 }
 
@@ -84,4 +109,5 @@ void depthToColouredCloud(const float* depth, int w, int h, const double* Kd, co
   }
 }
 
+}  // namespace ORR_ISA
 }  // namespace orchard_render

@@ -3,6 +3,7 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "orchard_render/depth.h"
 #include "orchard_render/shading.h"
 #include "orchard_render/visibility.h"
 
@@ -40,6 +41,25 @@ void shadeFrame(const Scene& scene, const Camera& cam, const Light& light, const
   if (useAvx2()) return avx2::shadeFrame(scene, cam, light, shadows, shadow_offset, seed, z, tri, rgb);
 #endif
   baseline::shadeFrame(scene, cam, light, shadows, shadow_offset, seed, z, tri, rgb);
+}
+
+void applyDepthNoise(const float* z, int w, int h, const DepthNoise& cfg, uint32_t seed, const float* gauss,
+                     float* out) {
+#if defined(__x86_64__)
+  if (useAvx2()) return avx2::applyDepthNoise(z, w, h, cfg, seed, gauss, out);
+#endif
+  baseline::applyDepthNoise(z, w, h, cfg, seed, gauss, out);
+}
+
+void depthToColouredCloud(const float* depth, int w, int h, const double* K_depth, const double* R, const double* t,
+                          const double* K_colour, int colour_w, int colour_h, const uint8_t* colour, float* cloud,
+                          uint8_t* cloud_rgb) {
+#if defined(__x86_64__)
+  if (useAvx2())
+    return avx2::depthToColouredCloud(depth, w, h, K_depth, R, t, K_colour, colour_w, colour_h, colour, cloud,
+                                      cloud_rgb);
+#endif
+  baseline::depthToColouredCloud(depth, w, h, K_depth, R, t, K_colour, colour_w, colour_h, colour, cloud, cloud_rgb);
 }
 
 }  // namespace orchard_render

@@ -6,6 +6,52 @@
 #include <stdexcept>
 
 namespace orchard_render {
+namespace {
+
+int findRoot(std::vector<int>& parent, int v) {
+  while (parent[v] != v) v = parent[v] = parent[parent[v]];
+  return v;
+}
+
+// Facing sign per triangle (Scene::tri_facing): surfaces are the vertex-connected components;
+// one is closed when every directed edge a->b has its reverse b->a in another triangle, and its
+// signed volume tells outward (+) from inward (-) winding.
+std::vector<int8_t> closedSurfaceFacing(const std::vector<float>& v, const std::vector<int32_t>& tris) {
+  const int n_t = static_cast<int>(tris.size() / 3);
+  const int n_v = static_cast<int>(v.size() / 3);
+  std::vector<uint64_t> edges;
+  edges.reserve(3 * static_cast<size_t>(n_t));
+  auto edge = [](uint32_t a, uint32_t b) { return (static_cast<uint64_t>(a) << 32) | b; };
+  for (int t = 0; t < n_t; ++t)
+    for (int j = 0; j < 3; ++j) edges.push_back(edge(tris[3 * t + j], tris[3 * t + (j + 1) % 3]));
+  std::sort(edges.begin(), edges.end());
+  auto has = [&](uint64_t e) { return std::binary_search(edges.begin(), edges.end(), e); };
+  std::vector<int> parent(n_v);
+  std::iota(parent.begin(), parent.end(), 0);
+  for (int t = 0; t < n_t; ++t)
+    for (int j = 1; j < 3; ++j) parent[findRoot(parent, tris[3 * t + j])] = findRoot(parent, tris[3 * t]);
+  std::vector<char> open(n_v, 0);
+  std::vector<double> volume(n_v, 0.0);
+  for (int t = 0; t < n_t; ++t) {
+    const int root = findRoot(parent, tris[3 * t]);
+    for (int j = 0; j < 3; ++j)
+      if (!has(edge(tris[3 * t + (j + 1) % 3], tris[3 * t + j]))) open[root] = 1;
+    const float* a = &v[3 * tris[3 * t]];
+    const float* b = &v[3 * tris[3 * t + 1]];
+    const float* c = &v[3 * tris[3 * t + 2]];
+    volume[root] += a[0] * (static_cast<double>(b[1]) * c[2] - static_cast<double>(b[2]) * c[1]) +
+                    a[1] * (static_cast<double>(b[2]) * c[0] - static_cast<double>(b[0]) * c[2]) +
+                    a[2] * (static_cast<double>(b[0]) * c[1] - static_cast<double>(b[1]) * c[0]);
+  }
+  std::vector<int8_t> facing(n_t, 0);
+  for (int t = 0; t < n_t; ++t) {
+    const int root = findRoot(parent, tris[3 * t]);
+    if (!open[root] && volume[root] != 0.0) facing[t] = volume[root] > 0 ? 1 : -1;
+  }
+  return facing;
+}
+
+}  // namespace
 
 Scene::Scene(const float* v, int n_vertices, const int32_t* tris, int n_triangles, const float* attributes,
              const int32_t* owners, float chunk_size)
@@ -46,6 +92,7 @@ Scene::Scene(const float* v, int n_vertices, const int32_t* tris, int n_triangle
     std::copy(attributes + static_cast<size_t>(kNumAttr) * t, attributes + static_cast<size_t>(kNumAttr) * (t + 1),
               tri_attr.begin() + static_cast<size_t>(kNumAttr) * i);
   }
+  tri_facing = closedSurfaceFacing(vertices, triangles);
   for (int i = 0; i < n_triangles; ++i) {
     if (i == 0 || key[tri_id[i]] != key[tri_id[i - 1]]) {
       Chunk c;

@@ -68,6 +68,9 @@ int renderVisibility(const Scene& scene, const Camera& cam, float* z, int32_t* t
       const Vec3 n = cross(sub(v[1], v[0]), sub(v[2], v[0]));
       const double d = dot(n, v[0]);
       if (d == 0.0) continue;                      // the plane holds the eye: seen edge-on
+      // The back of a closed surface is never the first hit from outside it (d > 0: the eye is
+      // on the side the normal points away from).
+      if (scene.tri_facing[t] * d > 0.0) continue;
       Vec3 poly[4];
       const int m = clipNear(v, cam.near_z, poly);
       if (m < 3) continue;

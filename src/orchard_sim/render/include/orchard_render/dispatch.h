@@ -14,11 +14,17 @@ namespace orchard_render {
 
 struct Light;
 class ShadowMap;
+struct DepthNoise;
 
 #define ORR_DECLARE_KERNELS                                                                              \
   int renderVisibility(const Scene& scene, const Camera& cam, float* z, int32_t* tri);                  \
   void shadeFrame(const Scene& scene, const Camera& cam, const Light& light, const ShadowMap* shadows,  \
-                  float shadow_offset, uint32_t seed, const float* z, const int32_t* tri, uint8_t* rgb);
+                  float shadow_offset, uint32_t seed, const float* z, const int32_t* tri, uint8_t* rgb);    \
+  void applyDepthNoise(const float* z, int w, int h, const DepthNoise& cfg, uint32_t seed, const float* gauss,   \
+                       float* out);                                                                           \
+  void depthToColouredCloud(const float* depth, int w, int h, const double* K_depth, const double* R,          \
+                            const double* t, const double* K_colour, int colour_w, int colour_h,               \
+                            const uint8_t* colour, float* cloud, uint8_t* cloud_rgb);
 
 namespace baseline {
 ORR_DECLARE_KERNELS

@@ -26,6 +26,10 @@ struct Scene {
   std::vector<int32_t> tri_id;      // (T,) the caller's triangle index of each drawn triangle
   std::vector<int32_t> tri_owner;   // (T,) owner, draw order
   std::vector<float> tri_attr;      // (T, kNumAttr) draw order
+  // +1 / -1: the triangle is part of a closed, consistently wound surface with outward normals
+  // (v1 - v0) x (v2 - v0) / inward ones, so from outside only its front can be the first hit and
+  // its back is skipped; 0: an open surface (the ground, a wall, a tube's open end), drawn both sides.
+  std::vector<int8_t> tri_facing;
   std::vector<Chunk> chunks;
 
   // triangles (T, 3), attributes (T, kNumAttr) and owners (T,) in the caller's order.
