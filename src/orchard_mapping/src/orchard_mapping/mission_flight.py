@@ -426,6 +426,7 @@ def localisation_report(sp, out, flight, truths, estimates, final, direction, ma
             "flown_m": flight.flown, "flown_scouting_m": out.scouting_flown,
             "flight_time_s": flight_time, "scouting_time_s": out.scouting_time, "lane_pass_time_s": out.lane_time,
             "wall_time_s": wall_time,
+            "real_time_factor": flight_time / wall_time if wall_time > 0 else None,
             "failed_goals": list(flight.failed_goals), "collisions": flight.collisions,
         },
         "map": {"file": map_file if map_saved else None, "occupied_voxels": int(len(voxels))},

@@ -95,8 +95,8 @@ void orr_depth_noise(const float* z, int w, int h, const float* p, uint32_t seed
 
 void orr_coloured_cloud(const float* depth, int w, int h, const double* K_depth, const double* R, const double* t,
                         const double* K_colour, int colour_w, int colour_h, const uint8_t* colour, float* cloud,
-                        uint8_t* cloud_rgb) {
-  depthToColouredCloud(depth, w, h, K_depth, R, t, K_colour, colour_w, colour_h, colour, cloud, cloud_rgb);
+                        uint8_t* cloud_rgb, float* packed) {
+  depthToColouredCloud(depth, w, h, K_depth, R, t, K_colour, colour_w, colour_h, colour, cloud, cloud_rgb, packed);
 }
 
 const char* orr_isa(void) { return isaName(); }

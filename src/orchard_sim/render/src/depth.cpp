@@ -3,6 +3,7 @@
 #include "orchard_render/dispatch.h"
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <vector>
 
@@ -71,7 +72,8 @@ void applyDepthNoise(const float* z, int w, int h, const DepthNoise& cfg, uint32
 }
 
 void depthToColouredCloud(const float* depth, int w, int h, const double* Kd, const double* R, const double* t,
-                          const double* Kc, int cw, int ch, const uint8_t* colour, float* cloud, uint8_t* cloud_rgb) {
+                          const double* Kc, int cw, int ch, const uint8_t* colour, float* cloud, uint8_t* cloud_rgb,
+                          float* packed) {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   float Rf[9], tf[3];
   for (int i = 0; i < 9; ++i) Rf[i] = static_cast<float>(R[i]);
@@ -106,6 +108,17 @@ void depthToColouredCloud(const float* depth, int w, int h, const double* Kd, co
       rgb[1] = src[1];
       rgb[2] = src[2];
     }
+  }
+  if (packed == nullptr) return;
+  // sensor_msgs/PointCloud2 points as PCL packs them: x, y, z float32 and rgb as the bits of
+  // 0x00RRGGBB (the simulator's organized xyz + rgb cloud, ready to send).
+  for (size_t i = 0; i < static_cast<size_t>(w) * h; ++i) {
+    packed[4 * i] = cloud[3 * i];
+    packed[4 * i + 1] = cloud[3 * i + 1];
+    packed[4 * i + 2] = cloud[3 * i + 2];
+    const uint32_t bits = (static_cast<uint32_t>(cloud_rgb[3 * i]) << 16) |
+                          (static_cast<uint32_t>(cloud_rgb[3 * i + 1]) << 8) | cloud_rgb[3 * i + 2];
+    std::memcpy(&packed[4 * i + 3], &bits, sizeof bits);
   }
 }
 

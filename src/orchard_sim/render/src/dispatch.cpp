@@ -53,13 +53,14 @@ void applyDepthNoise(const float* z, int w, int h, const DepthNoise& cfg, uint32
 
 void depthToColouredCloud(const float* depth, int w, int h, const double* K_depth, const double* R, const double* t,
                           const double* K_colour, int colour_w, int colour_h, const uint8_t* colour, float* cloud,
-                          uint8_t* cloud_rgb) {
+                          uint8_t* cloud_rgb, float* packed) {
 #if defined(__x86_64__)
   if (useAvx2())
     return avx2::depthToColouredCloud(depth, w, h, K_depth, R, t, K_colour, colour_w, colour_h, colour, cloud,
-                                      cloud_rgb);
+                                      cloud_rgb, packed);
 #endif
-  baseline::depthToColouredCloud(depth, w, h, K_depth, R, t, K_colour, colour_w, colour_h, colour, cloud, cloud_rgb);
+  baseline::depthToColouredCloud(depth, w, h, K_depth, R, t, K_colour, colour_w, colour_h, colour, cloud, cloud_rgb,
+                                 packed);
 }
 
 }  // namespace orchard_render

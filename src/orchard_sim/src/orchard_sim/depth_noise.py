@@ -208,14 +208,26 @@ def colorize_cloud(cloud, T_color_depth, color_intr, rgb):
     return out.reshape(cloud.shape)
 
 
-def coloured_cloud(depth, depth_intr, T_color_depth, color_intr, rgb):
-    """(cloud, cloud_rgb): depth_to_cloud and colorize_cloud in one pass, compiled where
-    liborchard_render loads (the NumPy functions otherwise)."""
+def pack_cloud(cloud, cloud_rgb):
+    """(H, W, 4) float32: PointCloud2's x y z rgb points (rgb: the bits of 0x00RRGGBB, as PCL packs it)."""
+    h, w = cloud.shape[:2]
+    points = np.empty((h, w, 4), dtype=np.float32)
+    points[..., :3] = cloud
+    c = cloud_rgb.astype(np.uint32)
+    points[..., 3] = ((c[..., 0] << 16) | (c[..., 1] << 8) | c[..., 2]).view(np.float32)
+    return points
+
+
+def coloured_cloud(depth, depth_intr, T_color_depth, color_intr, rgb, packed=False):
+    """(cloud, cloud_rgb[, points]): depth_to_cloud and colorize_cloud in one pass, compiled where
+    liborchard_render loads (the NumPy functions otherwise); with ``packed``, also the points in
+    PointCloud2's layout (``pack_cloud``)."""
     from . import native
     depth = np.ascontiguousarray(depth, dtype=np.float32)
     if not native.available():
         cloud = depth_to_cloud(depth, depth_intr)
-        return cloud, colorize_cloud(cloud, T_color_depth, color_intr, rgb)
+        cloud_rgb = colorize_cloud(cloud, T_color_depth, color_intr, rgb)
+        return (cloud, cloud_rgb, pack_cloud(cloud, cloud_rgb)) if packed else (cloud, cloud_rgb)
     if depth.shape != (depth_intr.height, depth_intr.width):
         raise ValueError("depth image %s does not match intrinsics %dx%d"
                          % (depth.shape, depth_intr.width, depth_intr.height))
@@ -223,9 +235,11 @@ def coloured_cloud(depth, depth_intr, T_color_depth, color_intr, rgb):
     T = np.asarray(T_color_depth, dtype=np.float64)
     cloud = np.empty((h, w, 3), dtype=np.float32)
     cloud_rgb = np.empty((h, w, 3), dtype=np.uint8)
+    points = np.empty((h, w, 4), dtype=np.float32) if packed else None
     kd = np.array([depth_intr.fx, depth_intr.fy, depth_intr.cx, depth_intr.cy], dtype=np.float64)
     kc = np.array([color_intr.fx, color_intr.fy, color_intr.cx, color_intr.cy], dtype=np.float64)
     native.library().orr_coloured_cloud(depth, w, h, kd, np.ascontiguousarray(T[:3, :3]),
                                         np.ascontiguousarray(T[:3, 3]), kc, color_intr.width, color_intr.height,
-                                        np.ascontiguousarray(rgb, dtype=np.uint8), cloud, cloud_rgb)
-    return cloud, cloud_rgb
+                                        np.ascontiguousarray(rgb, dtype=np.uint8), cloud, cloud_rgb,
+                                        points.ctypes.data if packed else None)
+    return (cloud, cloud_rgb, points) if packed else (cloud, cloud_rgb)

@@ -65,7 +65,7 @@ def library():
     lib.orr_shade.argtypes = [vp, _f64p, _f64p, _f64p, ci, ci, _f32p, ci, _i16p, vp, cf, ctypes.c_uint32,
                               _f32p, _i32p, _u8p]
     lib.orr_depth_noise.argtypes = [_f32p, ci, ci, _f32p, ctypes.c_uint32, _f32p, _f32p]
-    lib.orr_coloured_cloud.argtypes = [_f32p, ci, ci, _f64p, _f64p, _f64p, _f64p, ci, ci, _u8p, _f32p, _u8p]
+    lib.orr_coloured_cloud.argtypes = [_f32p, ci, ci, _f64p, _f64p, _f64p, _f64p, ci, ci, _u8p, _f32p, _u8p, vp]
     lib.orr_isa.restype = ctypes.c_char_p
     _lib = lib
     return lib

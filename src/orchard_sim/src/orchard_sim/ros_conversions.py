@@ -106,11 +106,15 @@ def cloud_msg(xyz, rgb, frame_id, stamp):
 
     Invalid points are NaN in xyz, as realsense-ros publishes with ordered clouds.
     """
-    h, w = xyz.shape[:2]
-    points = np.empty((h, w), dtype=_CLOUD_DTYPE)
-    points["x"], points["y"], points["z"] = xyz[..., 0], xyz[..., 1], xyz[..., 2]
-    rgb = rgb.astype(np.uint32)
-    points["rgb"] = (rgb[..., 0] << 16) | (rgb[..., 1] << 8) | rgb[..., 2]
+    from .depth_noise import pack_cloud
+    return packed_cloud_msg(pack_cloud(xyz, rgb), frame_id, stamp)
+
+
+def packed_cloud_msg(points, frame_id, stamp):
+    """Organized PointCloud2 from (H, W, 4) float32 points in its x y z rgb layout
+    (depth_noise.pack_cloud; the simulator's frames carry them ready)."""
+    points = np.ascontiguousarray(points, dtype=np.float32)
+    h, w = points.shape[:2]
     msg = PointCloud2()
     msg.header = Header(stamp=stamp, frame_id=frame_id)
     msg.height, msg.width = h, w
@@ -118,7 +122,7 @@ def cloud_msg(xyz, rgb, frame_id, stamp):
     msg.is_bigendian = False
     msg.point_step = _CLOUD_DTYPE.itemsize
     msg.row_step = msg.point_step * w
-    msg.is_dense = bool(np.isfinite(xyz).all())
+    msg.is_dense = bool(np.isfinite(points[..., 2]).all())   # an invalid point is NaN in x, y and z
     msg.data = points.tobytes()
     return msg
 

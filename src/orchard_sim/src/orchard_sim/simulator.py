@@ -43,6 +43,7 @@ class CameraFrame:
     depth: Optional[np.ndarray]          # (Hd, Wd) float32 m, 0 = invalid
     cloud_xyz: Optional[np.ndarray]      # (Hd, Wd, 3) float32, depth optical frame, NaN = invalid
     cloud_rgb: Optional[np.ndarray]      # (Hd, Wd, 3) uint8
+    cloud_points: Optional[np.ndarray]   # (Hd, Wd, 4) float32: the same as PointCloud2 x y z rgb points
     truth: Optional[list]                # frame_truth.TreeBox for the colour image
     render_time: float = 0.0             # wall seconds spent rendering this frame
     index: int = 0                       # k of the frame's stamp k / fps
@@ -235,7 +236,7 @@ class Simulator:
         view = None
         if shaded or streams & {"aligned_depth", "truth"}:
             view = self.renderer.render(T_mc, self.color_intr, want_color=shaded, rng=self._rng(index, "color"))
-        aligned = depth = cloud = cloud_rgb = truth = None
+        aligned = depth = cloud = cloud_rgb = points = truth = None
         if "aligned_depth" in streams:
             aligned = apply_depth_noise(view.z, cfg.noise, self._rng(index, "aligned_depth"), cfg.depth_min,
                                         cfg.depth_max)
@@ -244,14 +245,15 @@ class Simulator:
                                                   cfg.depth_min, cfg.depth_max, want_rgb=False)
         if "cloud" in streams:
             # Texture the cloud from the colour image, as realsense-ros does.
-            cloud, cloud_rgb = coloured_cloud(depth, self.depth_intr, invert(T_mc) @ T_md, self.color_intr, view.rgb)
+            cloud, cloud_rgb, points = coloured_cloud(depth, self.depth_intr, invert(T_mc) @ T_md, self.color_intr,
+                                                      view.rgb, packed=True)
         if "truth" in streams:
             truth = tree_boxes(self.world, self.mesh, T_mc, self.color_intr, view, cfg.depth_max, index=self.tree_index)
         frame = CameraFrame(
             stamp=self.time, T_map_base=T_mb, gimbal_pitch=self.drone.state.gimbal_pitch,
             T_map_color_optical=T_mc, T_map_depth_optical=T_md, color=view.rgb if "color" in streams else None,
             aligned_depth=aligned, depth=depth if "depth" in streams else None, cloud_xyz=cloud,
-            cloud_rgb=cloud_rgb, truth=truth, index=index)
+            cloud_rgb=cloud_rgb, cloud_points=points, truth=truth, index=index)
         frame.render_time = self._wall() - start
         self.frames_rendered += 1
         return frame

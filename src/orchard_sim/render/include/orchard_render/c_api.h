@@ -39,10 +39,11 @@ void orr_shade(void* scene, const double* R, const double* t, const double* intr
 void orr_depth_noise(const float* z, int w, int h, const float* params, uint32_t seed, const float* gauss, float* out);
 
 // depth_noise.depth_to_cloud + colorize_cloud: K_depth / K_colour = fx, fy, cx, cy; R (9), t (3)
-// map depth-optical points into the colour optical frame.
+// map depth-optical points into the colour optical frame; packed (may be NULL): h*w*4 floats,
+// the PointCloud2 x y z rgb points.
 void orr_coloured_cloud(const float* depth, int w, int h, const double* K_depth, const double* R, const double* t,
                         const double* K_colour, int colour_w, int colour_h, const uint8_t* colour, float* cloud,
-                        uint8_t* cloud_rgb);
+                        uint8_t* cloud_rgb, float* packed);
 
 // The instruction set the per-pixel loops run on: "avx2" or "baseline".
 const char* orr_isa(void);

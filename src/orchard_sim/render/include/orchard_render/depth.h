@@ -37,9 +37,10 @@ void applyDepthNoise(const float* z, int w, int h, const DepthNoise& cfg, uint32
 
 // cloud (h*w*3) in the depth optical frame (NaN where depth is 0), and the colour of each point
 // looked up in the colour image (black outside it): R, t map depth-optical points into the
-// colour optical frame; K* = fx, fy, cx, cy.
+// colour optical frame; K* = fx, fy, cx, cy. packed (h*w*4, may be NULL): the same points in
+// PointCloud2's x y z rgb layout.
 void depthToColouredCloud(const float* depth, int w, int h, const double* K_depth, const double* R, const double* t,
                           const double* K_colour, int colour_w, int colour_h, const uint8_t* colour, float* cloud,
-                          uint8_t* cloud_rgb);
+                          uint8_t* cloud_rgb, float* packed);
 
 }  // namespace orchard_render

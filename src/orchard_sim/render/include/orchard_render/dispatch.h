@@ -24,7 +24,7 @@ struct DepthNoise;
                        float* out);                                                                           \
   void depthToColouredCloud(const float* depth, int w, int h, const double* K_depth, const double* R,          \
                             const double* t, const double* K_colour, int colour_w, int colour_h,               \
-                            const uint8_t* colour, float* cloud, uint8_t* cloud_rgb);
+                            const uint8_t* colour, float* cloud, uint8_t* cloud_rgb, float* packed);
 
 namespace baseline {
 ORR_DECLARE_KERNELS
