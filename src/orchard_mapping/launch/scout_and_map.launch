@@ -22,7 +22,7 @@
   <arg name="depth_height" default="720"/>
   <arg name="color_width" default="1280"/>
   <arg name="color_height" default="720"/>
-  <arg name="fps" default="15"/>
+  <arg name="fps" default="6" doc="Hz, both streams: 6 is the D435i's 1280x720 mode that keeps scouting at or above real time on 2 cores (15 and 30 are its others)"/>
   <arg name="camera_config" default="$(find orchard_sim)/config/camera.yaml" doc="the simulated D435i's YAML"/>
   <!-- Mapping and mission. -->
   <arg name="resolution" default="0.05" doc="m, voxel size"/>

@@ -74,6 +74,7 @@ class MissionRecord:
         self.flight_time_s = None
         self.wall_time_s = None
         self.sim_time_s = None
+        self.cpu_s = {}               # node -> CPU seconds at the end (or "in NODE" when it shares its process)
         self.files = {}
         self.localisation = None
         self.events = []          # (sim s, text): faults and decisions, in order
@@ -125,6 +126,9 @@ class MissionRecord:
                 "failed_waypoints": self.count(FAILED), "waypoints": len(self.waypoints),
                 "flight_time_s": self.flight_time_s, "wall_time_s": self.wall_time_s,
                 "sim_time_s": self.sim_time_s, "real_time_factor": rtf,
+                "cpu_s": dict(self.cpu_s),
+                "cpu_s_per_sim_s": {k: v / self.sim_time_s for k, v in self.cpu_s.items()
+                                    if isinstance(v, float) and self.sim_time_s},
                 "path_length_m": dict(self.path_length),
                 "planning": {"segments": self.segments, "planned": self.planned, "retries": self.retries,
                              "median_ms": _percentile(ms, 50), "p95_ms": _percentile(ms, 95),

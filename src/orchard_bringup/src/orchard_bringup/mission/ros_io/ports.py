@@ -68,6 +68,23 @@ class RosPorts:
     def world(self):
         return {k: rospy.get_param("/orchard_sim/world/" + k, None) for k in WORLD_KEYS}
 
+    def node_cpu(self):
+        """{node: CPU seconds} of every node of this master that runs on this machine."""
+        import xmlrpc.client
+
+        import rosnode
+        from orchard_bringup.mission.node_cpu import cpu_by_node
+        pids = {}
+        for name in rosnode.get_node_names():
+            try:
+                uri = rosnode.get_api_uri(rospy.get_master(), name, skip_cache=True)
+                code, _, pid = xmlrpc.client.ServerProxy(uri).getPid("/mission")
+                if code == 1:
+                    pids[name] = int(pid)
+            except Exception:  # a node gone or on another machine: not counted
+                continue
+        return cpu_by_node(pids)
+
     def truth(self):
         return [{"id": int(t.id), "row": int(t.row), "x": t.position.x, "y": t.position.y, "height": t.height,
                  "trunk_diameter": t.trunk_diameter, "crown_width": t.crown_width}
