@@ -146,24 +146,28 @@ class MissionPerceptionTest(unittest.TestCase):
         self.assertEqual(len(result["images"]), len(self.report["plots"]) + n_examples, result["images"])
 
     def test_replay_gives_the_live_per_tree_heights(self):
-        """PCP's and the fused per-tree heights within ~replay_tolerance_m; YOLO's too when the live
-        YOLO answered as many frames as the replayed one, else (a frame skipped live under load)
-        YOLO and a fused height without a PCP view within ~replay_tolerance_yolo_m."""
+        """Per-tree heights of the replay within ~replay_tolerance_m of the live ones for every method
+        whose live run answered as many frames as the replay; a method that skipped a frame live
+        (under load: one view of ~10-30 more or less), and the fused heights then, within
+        ~replay_tolerance_yolo_m: the verdict does not depend on how busy the machine was."""
         self.assertIsNotNone(self.live, "the live run wrote no perception.json")
         self.assertIsNotNone(self.replay, "playback.launch on mission.bag wrote no perception.json "
                                           "(%s)" % os.path.join(self.output, "playback.log"))
-        frames = [doc["methods"]["yolov3-tiny"].get("frames") for doc in (self.live, self.replay)]
-        yolo_tol = self.replay_tolerance["pcp"] if frames[0] == frames[1] else self.replay_tolerance["yolov3-tiny"]
-        rospy.loginfo("[check_mission_perception] YOLO frames live / replayed: %s / %s: YOLO held to %.2f m",
-                      frames[0], frames[1], yolo_tol)
-        live_pcp = per_tree_heights(self.live, "pcp")
+        loose = self.replay_tolerance["yolov3-tiny"]
+        tol = {}
+        for method in ("pcp", "yolov3-tiny"):
+            frames = [doc["methods"][method].get("frames") for doc in (self.live, self.replay)]
+            tol[method] = self.replay_tolerance["pcp"] if frames[0] == frames[1] else loose
+            rospy.loginfo("[check_mission_perception] %s frames live / replayed: %s / %s: held to %.2f m",
+                          method, frames[0], frames[1], tol[method])
+        # The fused detector is YOLO-gated PCP: a frame either skipped moves it.
+        tol["fused"] = max(tol["pcp"], tol["yolov3-tiny"])
         for method in METHODS_REPLAYED:
             live, replay = per_tree_heights(self.live, method), per_tree_heights(self.replay, method)
             self.assertEqual(sorted(replay), sorted(live), method)
             for tree, height in live.items():
-                yolo_only = method == "fused" and tree not in live_pcp
-                tol = yolo_tol if yolo_only or method == "yolov3-tiny" else self.replay_tolerance[method]
-                self.assertAlmostEqual(replay[tree], height, delta=tol,
+                delta = tol[method]
+                self.assertAlmostEqual(replay[tree], height, delta=delta,
                                        msg="%s tree %d: live %.3f m, replay %.3f m" % (method, tree, height,
                                                                                       replay[tree]))
 
