@@ -38,6 +38,9 @@
     <arg name="runtime" value="$(arg yolo_runtime)"/>
     <arg name="camera" value="$(arg camera)"/>
     <arg name="trees" value="$(arg trees)"/>
+    <!-- live, YOLO spends no CPU on frames the recording gate closes (no one counts them); on a bag
+         it answers every frame, as playback waits for each answer -->
+    <arg name="gate_topic" value="$(eval '/mission/recording' if arg('gate') and arg('source') == 'live' else '')"/>
   </include>
   <node if="$(arg fusion)" pkg="orchard_bringup" type="tree_fusion" name="tree_fusion" output="screen">
     <rosparam command="load" file="$(arg fusion_config)"/>

@@ -21,6 +21,9 @@ min_image_side: 32          # (int, px) smaller colour images are ignored with a
 publish_annotated: true     # (bool) publish yolo/image_annotated (boxes + heights, the paper's figure 9)
 log_throttle: 5.0           # (float, s) repeat period of a problem's log after its first, unthrottled, report
 model_retry: 30.0           # (float, s) retry loading a model that failed to load this often
+gate_topic: ""              # (str) orchard_msgs/RecordingGate topic: frames it closes are skipped (the mission's
+                            #   /mission/recording, set by perception.launch live); "" or no switch heard = every frame
+gate_wait: 0.3              # (float, s of wall time) wait for a gate switch that may still be on its way
 
 detector:                   # orchard_yolo.detect.DetectorConfig
   img_size: 416             # (int, px, multiple of 32) network input side (sec. 5: images resized to 416x416)

@@ -11,6 +11,7 @@
   <arg name="use_depth" default="true"/>
   <arg name="respawn" default="false"/>
   <arg name="output" default="screen"/>
+  <arg name="gate_topic" default=""/>              <!-- orchard_msgs/RecordingGate: skip the frames it closes; "" = every frame -->
 
   <node pkg="orchard_yolo" type="yolo_detector" name="yolo_detector" output="$(arg output)" respawn="$(arg respawn)">
     <rosparam command="load" file="$(arg config)"/>
@@ -18,6 +19,7 @@
     <param name="weights" value="$(arg weights)"/>
     <param name="runtime" value="$(arg runtime)"/>
     <param name="use_depth" value="$(arg use_depth)"/>
+    <param name="gate_topic" value="$(arg gate_topic)"/>
     <remap from="camera/color/image_raw" to="$(arg camera)/color/image_raw"/>
     <remap from="camera/color/camera_info" to="$(arg camera)/color/camera_info"/>
     <remap from="camera/aligned_depth_to_color/image_raw" to="$(arg camera)/aligned_depth_to_color/image_raw"/>

@@ -7,11 +7,7 @@
 #include <limits>
 #include <vector>
 
-// This file is built once per instruction set (dispatch.h); the pragma comes after every
-// include, so that inline and template code shared with the other builds stays baseline.
-#if defined(ORR_ISA_AVX2)
-#pragma GCC target("avx2")
-#endif
+#include "orchard_render/isa_target.h"   // last: this file is built once per instruction set
 
 namespace orchard_render {
 namespace ORR_ISA {

@@ -23,6 +23,7 @@ from .annotate import annotate
 from .darknet_cfg import MODEL_NAMES, default_weights
 from .detect import DetectorConfig, detect
 from .height import HeightConfig, box_heights, scale_depth_to_image
+from .gate import GateTimeline
 from .stamp_buffer import StampBuffer
 
 METHODS = {"yolov3-tiny": TreeDetection.METHOD_YOLOV3_TINY, "yolov3": TreeDetection.METHOD_YOLOV3}
@@ -69,6 +70,11 @@ class YoloDetectorNode:
         self.publish_annotated = bool(rospy.get_param("~publish_annotated", True))
         self.throttle = float(rospy.get_param("~log_throttle", 5.0))
         self.model_retry = float(rospy.get_param("~model_retry", 30.0))
+        # The mission's recording gate: frames it closes are not detected (no one counts them).
+        self.gate_topic = rospy.get_param("~gate_topic", "")
+        self.gate_wait = float(rospy.get_param("~gate_wait", 0.3))
+        self.gate = GateTimeline()
+        self.gated_out = 0
         self.method = METHODS.get(self.model_name, self.model_name)
 
         self.lock = threading.Lock()
@@ -93,6 +99,9 @@ class YoloDetectorNode:
         if self.use_depth:
             rospy.Subscriber("camera/aligned_depth_to_color/image_raw", Image, self._on_depth, queue_size=1,
                              buff_size=2 ** 24)
+        if self.gate_topic:
+            from orchard_msgs.msg import RecordingGate
+            rospy.Subscriber(self.gate_topic, RecordingGate, self._on_gate, queue_size=20)
         rospy.Subscriber("camera/color/image_raw", Image, self._on_image, queue_size=self.image_queue,
                          buff_size=2 ** 24)
 
@@ -186,8 +195,31 @@ class YoloDetectorNode:
         self._ok("tf")
         return rc.matrix_from_transform(t.transform), ids, pos
 
+    def _on_gate(self, msg):
+        with self.lock:
+            self.gate.set(msg.header.stamp.to_sec(), msg.recording)
+
+    def _gated_out(self, stamp):
+        """Whether the recording gate closes the frame of ``stamp``. Without a gate heard of (a bag,
+        a real camera) every frame is detected; a closed state waits up to ~gate_wait s of wall
+        time for a switch that may still be on its way."""
+        def decided():
+            with self.lock:
+                return self.gate.open_at(stamp) or self.gate.decided_at(stamp)
+        with self.lock:
+            if not self.gate.known:
+                return False
+        wait_wall(decided, self.gate_wait)
+        with self.lock:
+            return not self.gate.open_at(stamp)
+
     # -- the frame -----------------------------------------------------------------------------
     def _on_image(self, msg):
+        if self.gate_topic and self._gated_out(msg.header.stamp.to_sec()):
+            self.gated_out += 1
+            rospy.logdebug_throttle(self.throttle, "[yolo_detector] %d frames outside the recording gate skipped"
+                                    % self.gated_out)
+            return
         t0 = time.time()
         try:
             rgb = rc.image_to_rgb(msg)

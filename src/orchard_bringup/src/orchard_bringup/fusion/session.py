@@ -8,11 +8,12 @@ late still gets every view. PCP and YOLO frames are paired by stamp (``fused_pai
 the fused detector; each frame is scored when its FrameTruth (same stamp) and the true trees are
 known. Every buffer is bounded.
 """
-import bisect
 import collections
 import math
 
 import numpy as np
+
+from orchard_yolo.gate import GateTimeline
 
 from . import frame_eval
 from .association import leader_cluster, nearest_tree
@@ -26,27 +27,6 @@ FUSED = "fused"
 STAMP_TOLERANCE = 1e-3    # s: the simulator stamps every stream of a frame with the same time
 PENDING_MAX = 200         # frames waiting for their truth / their pair
 MAX_VIEWS = 200000        # views kept (a long mission: about 10^4)
-
-
-class Gate:
-    """The recording gate as a step function of time: (stamp, open) transitions."""
-
-    def __init__(self, enabled):
-        self.enabled = enabled
-        self.stamps, self.values = [], []
-
-    def set(self, stamp, value):
-        k = bisect.bisect_right(self.stamps, stamp)
-        self.stamps.insert(k, stamp)
-        self.values.insert(k, bool(value))
-        if len(self.stamps) > 10000:
-            del self.stamps[:5000], self.values[:5000]
-
-    def open_at(self, stamp):
-        if not self.enabled:
-            return True
-        k = bisect.bisect_right(self.stamps, stamp)
-        return k > 0 and self.values[k - 1]
 
 
 class MethodStats:
@@ -78,7 +58,7 @@ class MethodStats:
 class FusionSession:
     def __init__(self, cfg, use_gate=True):
         self.cfg = cfg.validate()
-        self.gate = Gate(use_gate)
+        self.gate = GateTimeline(use_gate)
         self.map_trees = None          # [TruthTree] from /trees/map
         self.truth_trees = None        # {id: TruthTree} from /sim/ground_truth/trees
         self.color_intr = None         # dict fx, fy, cx, cy, width, height

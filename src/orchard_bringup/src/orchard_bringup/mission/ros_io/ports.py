@@ -78,6 +78,8 @@ class RosPorts:
         for name in rosnode.get_node_names():
             try:
                 uri = rosnode.get_api_uri(rospy.get_master(), name, skip_cache=True)
+                if isinstance(uri, (list, tuple)):       # ros_comm 1.15 gives the master's (code, text, uri)
+                    uri = uri[2]
                 code, _, pid = xmlrpc.client.ServerProxy(uri).getPid("/mission")
                 if code == 1:
                     pids[name] = int(pid)
