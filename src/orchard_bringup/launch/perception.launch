@@ -18,6 +18,7 @@
   <arg name="fusion" default="true" doc="run tree_fusion"/>
   <arg name="output" default="" doc="folder of perception.json and frames/ (empty: /tree_fusion/save refuses)"/>
   <arg name="source" default="live" doc="live | bag, written into perception.json"/>
+  <arg name="yolo_gate" default="false" doc="live: YOLO skips the frames the recording gate closes (saves its CPU outside the hovers)"/>
   <arg name="gate" default="$(eval arg('source') == 'live')" doc="only frames while /mission/recording is true count (default: true live, false for bags)"/>
   <arg name="fusion_config" default="$(find orchard_bringup)/config/fusion.yaml" doc="tree_fusion parameters"/>
 
@@ -38,9 +39,10 @@
     <arg name="runtime" value="$(arg yolo_runtime)"/>
     <arg name="camera" value="$(arg camera)"/>
     <arg name="trees" value="$(arg trees)"/>
-    <!-- live, YOLO spends no CPU on frames the recording gate closes (no one counts them); on a bag
-         it answers every frame, as playback waits for each answer -->
-    <arg name="gate_topic" value="$(eval '/mission/recording' if arg('gate') and arg('source') == 'live' else '')"/>
+    <!-- yolo_gate:=true: live, YOLO spends no CPU on frames the recording gate closes (no one counts
+         them); off by default until a replay matches it to 1 cm (one mission.test run with it on:
+         YOLO's per-tree height of one tree 9 cm from the replay's, frame counts equal) -->
+    <arg name="gate_topic" value="$(eval '/mission/recording' if arg('yolo_gate') and arg('gate') and arg('source') == 'live' else '')"/>
   </include>
   <node if="$(arg fusion)" pkg="orchard_bringup" type="tree_fusion" name="tree_fusion" output="screen">
     <rosparam command="load" file="$(arg fusion_config)"/>
