@@ -40,8 +40,9 @@
     <arg name="camera" value="$(arg camera)"/>
     <arg name="trees" value="$(arg trees)"/>
     <!-- yolo_gate:=true: live, YOLO spends no CPU on frames the recording gate closes (no one counts
-         them); off by default until a replay matches it to 1 cm (one mission.test run with it on:
-         YOLO's per-tree height of one tree 9 cm from the replay's, frame counts equal) -->
+         them). Off by default: with it on, YOLO met the first frames of a hover before their tf
+         (ExtrapolationException, the box height then from the depth) and one tree's replayed YOLO
+         height was 7-9 cm from the live one -->
     <arg name="gate_topic" value="$(eval '/mission/recording' if arg('yolo_gate') and arg('gate') and arg('source') == 'live' else '')"/>
   </include>
   <node if="$(arg fusion)" pkg="orchard_bringup" type="tree_fusion" name="tree_fusion" output="screen">

@@ -11,7 +11,8 @@
   <arg name="use_depth" default="true"/>
   <arg name="respawn" default="false"/>
   <arg name="output" default="screen"/>
-  <arg name="gate_topic" default=""/>              <!-- orchard_msgs/RecordingGate: skip the frames it closes; "" = every frame -->
+  <arg name="gate_topic" default=""/>
+  <arg name="image_queue" default="3"/>            <!-- colour images queued while the detector works -->              <!-- orchard_msgs/RecordingGate: skip the frames it closes; "" = every frame -->
 
   <node pkg="orchard_yolo" type="yolo_detector" name="yolo_detector" output="$(arg output)" respawn="$(arg respawn)">
     <rosparam command="load" file="$(arg config)"/>
@@ -20,6 +21,7 @@
     <param name="runtime" value="$(arg runtime)"/>
     <param name="use_depth" value="$(arg use_depth)"/>
     <param name="gate_topic" value="$(arg gate_topic)"/>
+    <param name="image_queue" value="$(arg image_queue)"/>
     <remap from="camera/color/image_raw" to="$(arg camera)/color/image_raw"/>
     <remap from="camera/color/camera_info" to="$(arg camera)/color/camera_info"/>
     <remap from="camera/aligned_depth_to_color/image_raw" to="$(arg camera)/aligned_depth_to_color/image_raw"/>

@@ -65,7 +65,7 @@ class YoloDetectorNode:
         if self.depth_buffer < 1 or self.image_queue < 1:
             raise ValueError("depth_buffer (%d) and image_queue (%d) must be >= 1" % (self.depth_buffer,
                                                                                     self.image_queue))
-        self.tf_timeout = float(rospy.get_param("~tf_timeout", 0.05))
+        self.tf_timeout = float(rospy.get_param("~tf_timeout", 0.3))
         self.min_image_side = int(rospy.get_param("~min_image_side", 32))
         self.publish_annotated = bool(rospy.get_param("~publish_annotated", True))
         self.throttle = float(rospy.get_param("~log_throttle", 5.0))

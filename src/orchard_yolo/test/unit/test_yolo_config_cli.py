@@ -25,7 +25,7 @@ def test_node_yaml_blocks_equal_dataclasses_and_keys():
     assert y["height"] == HeightConfig().to_dict()
     for key in ("model", "weights", "runtime", "threads", "map_frame", "use_depth", "depth_max_age",
                 "tf_timeout", "min_image_side", "publish_annotated", "log_throttle", "model_retry", "int8_model",
-                "depth_buffer", "depth_wait", "image_queue"):
+                "depth_buffer", "depth_wait", "image_queue", "gate_topic", "gate_wait"):
         assert key in y, key
 
 
