@@ -1,5 +1,5 @@
 <launch>
-  <!-- The whole OrchardScout mission in the simulator, headless (issue 4): take off, scout and map
+  <!-- The whole OrchardScout mission in the simulator, headless: take off, scout and map
        (paper sec. 4.1-4.2), localise trees and rows with the lane pass (sec. 4.3), plan and fly the
        data-collection waypoints between the rows (sec. 4.4), record RGB-D at each (sec. 5), return,
        land; then OUTPUT/mission.bag, map.bt, trees.csv, localisation.json, mission.json,

@@ -1,5 +1,5 @@
 # The mission's recording gate (/mission/recording): frames stamped while `recording` is true
-# are data-collection frames (issue 5). header.stamp is the time of the switch (ROS time), so a
+# are data-collection frames. header.stamp is the time of the switch (ROS time), so a
 # bag replays the gate exactly: a subscriber compares it with each frame's stamp, never with the
 # time the gate message happened to arrive.
 Header header

@@ -6,7 +6,7 @@
 // percentile), path length relative to the straight line (a lower bound) and to a reference
 // path (A* on a 0.1 m grid of valid states, then shortcut: an upper bound of the shortest
 // path); ratios against RRTConnect (the default) measured in the same run.
-// Targets (issue 4): median time per segment <= 50 ms, length / reference <= 1.10.
+// Targets: median time per segment <= 50 ms, length / reference <= 1.10.
 //
 // Usage: bench_planner [--quick]   (--quick: fewer queries, no large world)
 #include <algorithm>

@@ -119,7 +119,7 @@ class MissionTest(unittest.TestCase):
             self.assertTrue(os.path.isfile(path) and os.path.getsize(path) > 0, path)
 
     def test_report_written(self):
-        """The mission ends with the report (issue 4): its figures are the mission's, every true tree mapped."""
+        """The mission ends with the report: its figures are the mission's, every true tree mapped."""
         for name in ("report.json", "report.md", "report.html", "report_trees.csv", "trees.geojson"):
             path = os.path.join(self.output, name)
             self.assertTrue(os.path.isfile(path) and os.path.getsize(path) > 0, path)

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Rostest check of mission.test with perception on (issue 5), in one node (rostest relaunches the
+"""Rostest check of mission.test with perception on, in one node (rostest relaunches the
 whole launch file for each <test>, so a second test node would see a second mission): first
 check_mission.py's MissionTest (the flight, bag, map, report figures), then MissionPerceptionTest:
 report.json against the issue's criteria, the report in a headless browser, and the mission's bag
@@ -26,7 +26,7 @@ import rostest
 from check_mission import MissionTest
 from orchard_bringup.report.browser_check import broken_images, check_html
 
-METHODS_EVERY_TREE = ("yolov3-tiny", "fused")     # detect every tree at least once (issue 5)
+METHODS_EVERY_TREE = ("yolov3-tiny", "fused")     # detect every tree at least once
 METHODS_HEIGHT = ("pcp", "fused")                 # height mean error within ~height_error_max_cm
 METHODS_REPLAYED = ("pcp", "fused", "yolov3-tiny")
 

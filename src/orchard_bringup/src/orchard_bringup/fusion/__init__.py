@@ -1,5 +1,5 @@
 """Per-tree fusion of the two perception methods, the fused detector and the per-frame evaluation
-(issue 5, part 2; the paper's section 8 and its conclusion). ROS-free: plain numbers, NumPy arrays
+(the paper's section 8 and its conclusion). ROS-free: plain numbers, NumPy arrays
 and 4x4 transforms in, dicts out; nodes/tree_fusion converts the messages.
 
 | module | concern |

@@ -1,4 +1,4 @@
-"""Per-tree estimates from every view of both methods (beyond the paper, issue 5 part 2).
+"""Per-tree estimates from every view of both methods (beyond the paper).
 
 Per tree and quantity (height, trunk diameter, crown width), per method: the views' mean, sample
 standard deviation (ddof 1; None for a single view) and count, after a robust cut: with three views

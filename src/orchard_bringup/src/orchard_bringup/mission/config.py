@@ -22,7 +22,7 @@ class PlanAttempt:
 
 
 def _default_attempts():
-    # A failed RRTConnect is retried with the optimising planners and more time (issue 4).
+    # A failed RRTConnect is retried with the optimising planners and more time.
     return [PlanAttempt("RRTConnect", 1.0), PlanAttempt("BITstar", 3.0), PlanAttempt("InformedRRTstar", 5.0)]
 
 

@@ -1,4 +1,4 @@
-"""The mission executive's state machine (issue 4, part 2): ROS-free, driven through ports.
+"""The mission executive's state machine: ROS-free, driven through ports.
 
     take off -> scouting with mapping (sec. 4.1-4.2) -> localise trees and rows (sec. 4.3), lane
     pass, localise again -> data-collection waypoints, one per tree, in the snake order they come

@@ -1,4 +1,4 @@
-"""Plan retry policy (issue 4): each segment is tried with the configured (planner, time limit)
+"""Plan retry policy: each segment is tried with the configured (planner, time limit)
 attempts in order until one succeeds; a waypoint none reaches is skipped.
 
 Fault injection for tests: the first N attempts of chosen tour indices get a goal raised 1000 m,
