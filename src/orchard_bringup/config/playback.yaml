@@ -22,6 +22,10 @@ mapping: auto                # (str) auto | true | false: OctoMap + tree localis
                              #   bag's clouds; auto = when it has a point cloud and tf
 step: true                   # (bool) true: publish the bag message by message, waiting for each detector's
                              #   answer (deterministic, as fast as the detectors); false: rosbag play -r rate
+frames: all                  # (str) all | answered: answered gives each detector only the frames its live run
+                             #   answered (the /pcp/detections and /yolo/detections a mission bag records beside
+                             #   them), so the replay averages the views the live run did, however busy either
+                             #   machine was; step mode only
 rate: 0.2                    # (float, -, [0.001, 100]) rosbag play rate when step is false (frames are
                              #   dropped, differently on each run, when the detectors fall behind)
 settle: 0.05                 # (float, s wall, [0, 10]) pause before a frame when its detector was just given

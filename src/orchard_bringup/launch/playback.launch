@@ -14,6 +14,7 @@
   <arg name="camera_height" default="1.2" doc="m above the ground: the camera pose without tf"/>
   <arg name="pcp_input" default="auto" doc="auto | cloud | depth"/>
   <arg name="step" default="true" doc="true: deterministic stepping; false: rosbag play -r rate"/>
+  <arg name="frames" default="all" doc="all | answered: only the frames the live run answered (a mission bag's recorded detections)"/>
   <arg name="rate" default="0.2" doc="rosbag play rate when step is false"/>
   <arg name="mapping" default="auto" doc="auto | true | false: the mapper (needs a point cloud and tf)"/>
   <arg name="season" default="leafy" doc="leafy | leafless: orchard_pcp's orchard configuration for the trees in the bag"/>
@@ -40,6 +41,7 @@
     <param name="camera_height" value="$(arg camera_height)" type="double"/>
     <param name="pcp_input" value="$(arg pcp_input)"/>
     <param name="step" value="$(arg step)"/>
+    <param name="frames" value="$(arg frames)"/>
     <param name="rate" value="$(arg rate)" type="double"/>
     <param name="mapping" value="$(arg mapping)"/>
     <param name="season" value="$(arg season)" type="str"/>

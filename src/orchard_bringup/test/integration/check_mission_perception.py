@@ -8,9 +8,9 @@ out of it) giving the live run's per-tree heights.
 
 Parameters: check_mission.py's, and ~pcp_trees_min (trees PCP must detect: the default world's two
 tallest middle-row trees cannot fit PCP's ROI from a 4 m lane, README), ~height_error_max_cm,
-~deviation_max_m, ~replay_tolerance_m (PCP and fused per-tree heights), ~replay_tolerance_yolo_m
-(YOLO's, and the fused height of a tree without a PCP view: one view more or fewer of a tree's
-~20, live on a busy CPU, moves YOLO's mean by centimetres),
+~deviation_max_m, ~replay_tolerance_m (per-tree heights of the replay, which is given only the
+frames the live detectors answered), ~replay_tolerance_yolo_m (a method whose live fusion lost a
+frame its detector answered: one view more or fewer of a tree's ~20 moves its mean by centimetres),
 ~playback_timeout (s, wall).
 """
 import json
@@ -92,7 +92,7 @@ class MissionPerceptionTest(unittest.TestCase):
         port = free_port()
         env = dict(os.environ, ROS_MASTER_URI="http://localhost:%d" % port)
         cmd = ["roslaunch", "-p", str(port), "orchard_bringup", "playback.launch",
-               "bag:=" + os.path.join(cls.output, "mission.bag"), "output:=" + folder]
+               "bag:=" + os.path.join(cls.output, "mission.bag"), "output:=" + folder, "frames:=answered"]
         rospy.loginfo("[check_mission_perception] %s", " ".join(cmd))
         started = time.time()
         with open(os.path.join(cls.output, "playback.log"), "w") as log:
@@ -146,10 +146,11 @@ class MissionPerceptionTest(unittest.TestCase):
         self.assertEqual(len(result["images"]), len(self.report["plots"]) + n_examples, result["images"])
 
     def test_replay_gives_the_live_per_tree_heights(self):
-        """Per-tree heights of the replay within ~replay_tolerance_m of the live ones for every method
-        whose live run answered as many frames as the replay; a method that skipped a frame live
-        (under load: one view of ~10-30 more or less), and the fused heights then, within
-        ~replay_tolerance_yolo_m: the verdict does not depend on how busy the machine was."""
+        """The replay gives each detector only the frames its live run answered (frames:=answered, from
+        the detections the bag records), so per-tree heights agree within ~replay_tolerance_m however
+        busy the machine was. Only where the live fusion itself lost a frame that its detector
+        answered (its own queue, under load) do the counts differ; that method, and the fused
+        heights then, are held to ~replay_tolerance_yolo_m."""
         self.assertIsNotNone(self.live, "the live run wrote no perception.json")
         self.assertIsNotNone(self.replay, "playback.launch on mission.bag wrote no perception.json "
                                           "(%s)" % os.path.join(self.output, "playback.log"))

@@ -26,3 +26,22 @@ def test_the_bag_has_the_chosen_compression_and_each_gate_switch(tmp_path, monke
 def test_an_unknown_compression_is_refused_by_name():
     with pytest.raises(ValueError, match="bag_compression 'zip'"):
         BagRecorder("/tmp/never.bag", compression="zip")
+
+
+def test_live_detections_are_kept_after_the_gate_closes_camera_frames_are_not(tmp_path, monkeypatch):
+    from orchard_msgs.msg import TreeDetectionArray
+    from sensor_msgs.msg import Image
+    rospy.rostime.set_rostime_initialized(True)
+    rec = BagRecorder(str(tmp_path / "mission.bag"))
+    monkeypatch.setattr(rec, "start", lambda: None)
+    rec.set_recording(True)
+    rec.set_recording(False, tail=0.0)
+    late = TreeDetectionArray()
+    late.header.stamp = rospy.Time(12, 5)          # a hover frame answered after the gate closed
+    rec._cb(late, "/yolo/detections")
+    rec._cb(Image(), "/camera/color/image_raw")
+    with rosbag.Bag(rec.close()) as bag:
+        counts = {t: i.message_count for t, i in bag.get_type_and_topic_info().topics.items()}
+        stamps = [m.header.stamp for _, m, _ in bag.read_messages(topics=["/yolo/detections"])]
+    assert counts.get("/yolo/detections") == 1 and "/camera/color/image_raw" not in counts
+    assert stamps == [rospy.Time(12, 5)]

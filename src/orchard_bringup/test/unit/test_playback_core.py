@@ -1,4 +1,5 @@
 """The ROS-free parts of playback: stepping schedule, fixed camera pose, decompression, config."""
+import collections
 import math
 import os
 import struct
@@ -15,7 +16,8 @@ from orchard_bringup.playback.decompress import DecodeError, decode
 from orchard_bringup.playback.errors import PlaybackError
 from orchard_bringup.playback.frame_log import FrameLog, clear_stale_results, write_json_atomic
 from orchard_bringup.playback.perception_args import perception_args
-from orchard_bringup.playback.stepping import Publish, Settle, Wait, schedule
+from orchard_bringup.playback.live_answers import read_live_answers
+from orchard_bringup.playback.stepping import Publish, Settle, Wait, answered_only, schedule
 
 YAML = os.path.join(os.path.dirname(__file__), "..", "..", "config", "playback.yaml")
 
@@ -49,6 +51,46 @@ def test_schedule_marks_triggers():
     triggers = [a.trigger for a in schedule(["info", "depth"], CONSUMERS, TRIGGERS, topic_of=lambda t: t)
                 if isinstance(a, Publish)]
     assert triggers == [None, "pcp"]
+
+
+def test_answered_only_leaves_out_the_frames_a_live_detector_skipped():
+    items = [("info", 1), ("depth", 1), ("color", 1), ("depth", 2), ("color", 2), ("depth", 3), ("color", 3)]
+    tally = collections.Counter()
+    kept = list(answered_only(items, TRIGGERS, dict(pcp={1, 3}), topic_of=lambda it: it[0],
+                              stamp_ns_of=lambda it: it[1], tally=tally))
+    # PCP skipped frame 2 live; YOLO (not in ``answered``) gets every frame; non-trigger inputs pass
+    assert kept == [("info", 1), ("depth", 1), ("color", 1), ("color", 2), ("depth", 3), ("color", 3)]
+    assert tally == {("pcp", "given"): 2, ("pcp", "left_out"): 1}
+
+
+class _Stamp:
+    def __init__(self, ns):
+        self.ns = ns
+
+    def to_nsec(self):
+        return self.ns
+
+
+class _FakeBag:
+    """rosbag.Bag's read_messages over (topic, stamp ns) pairs."""
+    def __init__(self, messages):
+        self.messages = messages
+
+    def read_messages(self, topics):
+        for topic, ns in self.messages:
+            if topic in topics:
+                msg = type("Msg", (), {})()
+                msg.header = type("Header", (), {})()
+                msg.header.stamp = _Stamp(ns)
+                yield topic, msg, None
+
+
+def test_read_live_answers_collects_stamps_per_detector_and_names_a_missing_topic():
+    bag = _FakeBag([("/pcp/detections", 5), ("/yolo/detections", 5), ("/yolo/detections", 7), ("/odom", 9)])
+    topics = {"/pcp/detections": 1, "/yolo/detections": 2, "/odom": 1}
+    assert read_live_answers(bag, topics, {"pcp", "yolo"}) == dict(pcp={5}, yolo={5, 7})
+    with pytest.raises(PlaybackError, match="no /pcp/detections"):
+        read_live_answers(bag, {"/yolo/detections": 2}, {"pcp", "yolo"})
 
 
 def test_fixed_camera_pose_pitch_down_is_a_positive_rotation_about_y():
@@ -109,6 +151,10 @@ def test_config_names_bad_values():
         PlaybackConfig.from_dict(dict(output="o"))
     with pytest.raises(PlaybackError, match="season is 'winter'"):
         PlaybackConfig.from_dict(dict(bag="b", output="o", season="winter"))
+    with pytest.raises(PlaybackError, match="frames is 'some'"):
+        PlaybackConfig.from_dict(dict(bag="b", output="o", frames="some"))
+    with pytest.raises(PlaybackError, match="frames answered needs step true"):
+        PlaybackConfig.from_dict(dict(bag="b", output="o", frames="answered", step="false"))
     cfg = PlaybackConfig.from_dict(dict(bag="b", output="o", step="false", topics=dict(color="/rgb")))
     assert cfg.step is False and cfg.topics.color == "/rgb"
 

@@ -5,6 +5,7 @@ from .errors import PlaybackError
 from .layout import PlanOptions, TopicOverrides
 
 SEASONS = ("leafy", "leafless")   # orchard_pcp has a config/pcp_SEASON.yaml for each
+FRAMES = ("all", "answered")       # every frame | only those the live run answered (step mode)
 
 
 @dataclass
@@ -20,6 +21,7 @@ class PlaybackConfig:
     pcp_input: str = "auto"
     mapping: str = "auto"
     step: bool = True
+    frames: str = "all"
     rate: float = 0.2
     settle: float = 0.05            # s wall
     state_settle: float = 0.2       # s wall, after a /mission/recording switch or a latched topic
@@ -64,7 +66,7 @@ class PlaybackConfig:
                 elif isinstance(default, float):
                     v = float(v)
                 else:
-                    v = str(v).lower() if k in ("layout", "use_tf", "pcp_input", "mapping", "season") else str(v)
+                    v = str(v).lower() if k in ("layout", "use_tf", "pcp_input", "mapping", "season", "frames") else str(v)
             except (TypeError, ValueError):
                 raise PlaybackError("parameter %s is %r: expected a %s" % (k, v, type(default).__name__))
             setattr(cfg, k, v)
@@ -86,6 +88,10 @@ class PlaybackConfig:
                 raise PlaybackError("parameter %s = %s is outside [%s, %s]" % (name, value, lo, hi))
         if self.season not in SEASONS:
             raise PlaybackError("parameter season is %r: expected one of %s" % (self.season, ", ".join(SEASONS)))
+        if self.frames not in FRAMES:
+            raise PlaybackError("parameter frames is %r: expected one of %s" % (self.frames, ", ".join(FRAMES)))
+        if self.frames == "answered" and not self.step:
+            raise PlaybackError("frames answered needs step true: rosbag play cannot leave frames out")
         if not self.bag:
             raise PlaybackError("parameter bag is empty: give the bag to play (bag:=FILE)")
         if not self.output:

@@ -17,7 +17,7 @@ Two detectors overlap (PCP works on a cloud while YOLO works on the colour image
 ever sees an input that belongs to a later frame while it works on an earlier one. /tf needs no
 wait: the detectors look it up at the frame's stamp, which later transforms do not change.
 """
-from collections import namedtuple
+from collections import Counter, namedtuple
 
 Publish = namedtuple("Publish", "item trigger")
 Wait = namedtuple("Wait", "detector")
@@ -73,3 +73,22 @@ def frame_order(items, stamp_of, is_trigger, bag_time_of, window=0.5):
             yield heapq.heappop(heap)[3]
     while heap:
         yield heapq.heappop(heap)[3]
+
+
+def answered_only(items, triggers, answered, topic_of, stamp_ns_of, tally=None):
+    """``items`` without the frames a detector's live run did not answer.
+
+    A live detector on a busy machine skips frames; a replay of every frame then averages other
+    views than the live run did. answered: {detector: set of header stamps (ns) it answered live,
+    from the detections the bag recorded beside the frames}; a detector absent from it gets every
+    frame. tally (a Counter, optional) counts (detector, "given" | "left_out") per trigger frame.
+    """
+    tally = tally if tally is not None else Counter()
+    for item in items:
+        detector = triggers.get(topic_of(item))
+        if detector is not None and detector in answered:
+            if stamp_ns_of(item) not in answered[detector]:
+                tally[(detector, "left_out")] += 1
+                continue
+            tally[(detector, "given")] += 1
+        yield item

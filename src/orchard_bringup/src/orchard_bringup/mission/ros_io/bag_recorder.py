@@ -9,6 +9,7 @@ The recording gate (/mission/recording, orchard_msgs/RecordingGate, stamped at t
 written into the bag by the recorder itself at each switch (playback replays it, and tree_fusion
 compares its stamp with each frame's, so the same frames count as live); recording goes on for a
 short tail after the gate closes, so a frame stamped inside the gate but delivered late is kept.
+The live detections (ANSWERS) are written whenever the bag is open.
 """
 import os
 import threading
@@ -26,6 +27,9 @@ DEFAULT_TOPICS = ["/camera/color/image_raw", "/camera/color/camera_info", "/came
                   # the live detections, beside the frames they answer (playback does not replay them)
                   "/pcp/detections", "/yolo/detections"]
 LATCHED = {"/tf_static", "/sim/ground_truth/trees", "/trees/map"}
+# Written whenever the bag is open: a busy detector answers a hover's last frames long after the
+# gate closed, and `playback frames:=answered` reads from them which frames the live run answered.
+ANSWERS = {"/pcp/detections", "/yolo/detections"}
 
 
 def gate_message(on, tree_id=-1):
@@ -87,7 +91,7 @@ class BagRecorder:
                 self.latched[topic] = msg
                 if self.bag is not None:
                     self._write(topic, msg)
-            elif self.bag is not None and (self.recording or rospy.Time.now() <= self.tail_until):
+            elif self.bag is not None and (self.recording or topic in ANSWERS or rospy.Time.now() <= self.tail_until):
                 self._write(topic, msg)
 
     def set_recording(self, on, tail=0.5, gate=None):
