@@ -189,8 +189,8 @@ class YoloDetectorNode:
         try:
             t = self.tf_buffer.lookup_transform(frame, tframe, stamp)
         except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException) as exc:
-            self._problem("tf", "no transform %s -> %s at the image stamp (%s): distance from depth instead"
-                          % (tframe, frame, type(exc).__name__))
+            self._problem("tf", "no transform %s -> %s at the image stamp %.3f (%s: %s): distance from depth instead"
+                          % (tframe, frame, stamp.to_sec(), type(exc).__name__, str(exc).strip()))
             return None, None, None
         self._ok("tf")
         return rc.matrix_from_transform(t.transform), ids, pos
