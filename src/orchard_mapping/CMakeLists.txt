@@ -69,7 +69,7 @@ install(TARGETS octomap_server_node scouting_node tree_localisation_node scoutin
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
-catkin_install_python(PROGRAMS nodes/scout_and_map test/check_localisation
+catkin_install_python(PROGRAMS nodes/scout_and_map test/check_localisation test/check_map_products
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)

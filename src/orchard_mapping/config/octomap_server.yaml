@@ -15,7 +15,8 @@ pointcloud_max_z: 1.0e+30      # (float, m) points above this map z are not inse
 occupancy_min_z: -1.0e+30      # (float, m) occupied voxels below this are not published / projected
 occupancy_max_z: 1.0e+30       # (float, m) occupied voxels above this are not published / projected
 filter_speckles: false         # (bool) drop occupied voxels without an occupied neighbour when publishing
-latch: true                    # (bool) latched topics, published whether subscribed or not (octomap_server: true)
+latch: true                    # (bool) latched topics (octomap_server: true); a topic without subscribers is
+                               #   built when its first subscriber connects, not at every publish_period
 centers_at_resolution: true    # (bool) a pruned occupied leaf gives all its voxel centres on
                                #   octomap_point_cloud_centers (the paper's downsampled cloud, sec. 4.3);
                                #   false = one centre per leaf, as octomap_server

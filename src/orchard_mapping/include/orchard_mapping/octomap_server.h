@@ -10,12 +10,16 @@
 #include <string>
 #include <vector>
 
+#include <nav_msgs/OccupancyGrid.h>
 #include <octomap/OcTree.h>
 #include <ros/ros.h>
 #include <sensor_msgs/PointCloud2.h>
+#include <std_msgs/Header.h>
+#include <visualization_msgs/MarkerArray.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 
+#include <orchard_msgs/Octomap.h>
 #include <orchard_msgs/ResetMap.h>
 #include <orchard_msgs/SaveMap.h>
 
@@ -70,7 +74,25 @@ public:
 private:
   void cloudCallback(const sensor_msgs::PointCloud2::ConstPtr& cloud);
   void publishTimer(const ros::TimerEvent&);
+  /// The map's published forms; a latched one no one subscribes to is built when one connects.
+  enum MapProduct { kBinary = 0, kCenters, kMarkers, kProjected, kProductCount };
+  template <class M>
+  ros::Publisher advertiseProduct(const std::string& topic, MapProduct product)
+  {
+    ros::AdvertiseOptions opts;
+    opts.init<M>(topic, 1, [this, product](const ros::SingleSubscriberPublisher&) { onConnect(product); });
+    opts.latch = config_.latch;
+    return nh_.advertise(opts);
+  }
+  bool wanted(MapProduct product, const ros::Publisher& pub);
+  void onConnect(MapProduct product);
   void publishAll(const ros::Time& stamp);
+  void publishProducts(const ros::Time& stamp, const std::vector<MapProduct>& products);
+  orchard_msgs::Octomap binaryMessage(const std_msgs::Header& header) const;
+  sensor_msgs::PointCloud2 centersMessage(const std_msgs::Header& header, const std::vector<Point3>& centers) const;
+  visualization_msgs::MarkerArray markersMessage(const std_msgs::Header& header,
+                                                 const std::vector<Point3>& centers) const;
+  nav_msgs::OccupancyGrid projectedMessage(const std_msgs::Header& header, const ros::Time& stamp) const;
   bool saveMap(orchard_msgs::SaveMap::Request& req, orchard_msgs::SaveMap::Response& res);
   bool resetMap(orchard_msgs::ResetMap::Request& req, orchard_msgs::ResetMap::Response& res);
   bool clearBbx(orchard_msgs::ResetMap::Request& req, orchard_msgs::ResetMap::Response& res);
@@ -89,6 +111,8 @@ private:
   ros::ServiceServer save_srv_, reset_srv_, clear_srv_;
   ros::Timer publish_timer_;
   bool map_changed_ = true;
+  ros::Time products_stamp_;  // the stamp of the map's last publication
+  bool stale_[kProductCount] = {false, false, false, false};  // latched, changed, not yet sent
   std::vector<float> xyz_;
   Counters counters_;
   ros::WallTime last_summary_;

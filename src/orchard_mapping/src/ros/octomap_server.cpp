@@ -1,5 +1,6 @@
 #include "orchard_mapping/octomap_server.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -120,10 +121,10 @@ OctomapServer::OctomapServer(ros::NodeHandle nh, ros::NodeHandle private_nh)
     }
   }
 
-  binary_pub_ = nh_.advertise<orchard_msgs::Octomap>("octomap_binary", 1, config_.latch);
-  centers_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("octomap_point_cloud_centers", 1, config_.latch);
-  markers_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("occupied_cells_vis_array", 1, config_.latch);
-  projected_pub_ = nh_.advertise<nav_msgs::OccupancyGrid>("projected_map", 1, config_.latch);
+  binary_pub_ = advertiseProduct<orchard_msgs::Octomap>("octomap_binary", MapProduct::kBinary);
+  centers_pub_ = advertiseProduct<sensor_msgs::PointCloud2>("octomap_point_cloud_centers", MapProduct::kCenters);
+  markers_pub_ = advertiseProduct<visualization_msgs::MarkerArray>("occupied_cells_vis_array", MapProduct::kMarkers);
+  projected_pub_ = advertiseProduct<nav_msgs::OccupancyGrid>("projected_map", MapProduct::kProjected);
   cloud_sub_ = nh_.subscribe("cloud_in", config_.queue_size, &OctomapServer::cloudCallback, this);
   save_srv_ = pnh_.advertiseService("save_map", &OctomapServer::saveMap, this);
   reset_srv_ = pnh_.advertiseService("reset", &OctomapServer::resetMap, this);
@@ -314,121 +315,165 @@ void OctomapServer::publishTimer(const ros::TimerEvent&)
     publishAll(ros::Time::now());
 }
 
+bool OctomapServer::wanted(MapProduct product, const ros::Publisher& pub)
+{
+  // A latched product no one reads now is built when its first subscriber connects (onConnect).
+  if (pub.getNumSubscribers() > 0)
+  {
+    stale_[product] = false;
+    return true;
+  }
+  if (config_.latch)
+    stale_[product] = true;
+  return false;
+}
+
+void OctomapServer::onConnect(MapProduct product)
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!stale_[product])
+    return;
+  stale_[product] = false;
+  publishProducts(products_stamp_, {product});
+}
+
 void OctomapServer::publishAll(const ros::Time& stamp)
 {
   std::lock_guard<std::mutex> lock(mutex_);
   map_changed_ = false;
-  const bool latched = config_.latch;
+  products_stamp_ = stamp;
+  std::vector<MapProduct> products;
+  const std::pair<MapProduct, const ros::Publisher*> pubs[] = {
+      {MapProduct::kBinary, &binary_pub_}, {MapProduct::kCenters, &centers_pub_},
+      {MapProduct::kMarkers, &markers_pub_}, {MapProduct::kProjected, &projected_pub_}};
+  for (const auto& p : pubs)
+    if (wanted(p.first, *p.second))
+      products.push_back(p.first);
+  publishProducts(stamp, products);
+}
+
+void OctomapServer::publishProducts(const ros::Time& stamp, const std::vector<MapProduct>& products)
+{
   std_msgs::Header header;
   header.frame_id = config_.frame_id;
   header.stamp = stamp;
-
-  if (latched || binary_pub_.getNumSubscribers() > 0)
+  const auto want = [&](MapProduct p) { return std::find(products.begin(), products.end(), p) != products.end(); };
+  if (want(MapProduct::kBinary))
+    binary_pub_.publish(binaryMessage(header));
+  if (want(MapProduct::kCenters) || want(MapProduct::kMarkers))
   {
-    orchard_msgs::Octomap msg;
-    msg.header = header;
-    msg.binary = true;
-    msg.id = tree_->getTreeType();
-    msg.resolution = tree_->getResolution();
-    std::stringstream data;
-    tree_->writeBinaryData(data);
-    const std::string bytes = data.str();
-    msg.data.assign(bytes.begin(), bytes.end());
-    binary_pub_.publish(msg);
-  }
-
-  CenterOptions options;
-  options.min_z = config_.occupancy_min_z;
-  options.max_z = config_.occupancy_max_z;
-  options.filter_speckles = config_.filter_speckles;
-  options.at_resolution = config_.centers_at_resolution;
-  const bool want_centers = latched || centers_pub_.getNumSubscribers() > 0;
-  const bool want_markers = latched || markers_pub_.getNumSubscribers() > 0;
-  if (want_centers || want_markers)
-  {
+    CenterOptions options;
+    options.min_z = config_.occupancy_min_z;
+    options.max_z = config_.occupancy_max_z;
+    options.filter_speckles = config_.filter_speckles;
+    options.at_resolution = config_.centers_at_resolution;
     const std::vector<Point3> centers = occupiedCenters(*tree_, options);
-    if (want_centers)
-    {
-      sensor_msgs::PointCloud2 cloud;
-      cloud.header = header;
-      sensor_msgs::PointCloud2Modifier modifier(cloud);
-      modifier.setPointCloud2FieldsByString(1, "xyz");
-      modifier.resize(centers.size());
-      sensor_msgs::PointCloud2Iterator<float> x(cloud, "x"), y(cloud, "y"), z(cloud, "z");
-      for (const Point3& p : centers)
-      {
-        *x = static_cast<float>(p.x);
-        *y = static_cast<float>(p.y);
-        *z = static_cast<float>(p.z);
-        ++x;
-        ++y;
-        ++z;
-      }
-      centers_pub_.publish(cloud);
-    }
-    if (want_markers)
-    {
-      // One CUBE_LIST per voxel size, as octomap_server; here every cube at the map resolution.
-      visualization_msgs::MarkerArray markers;
-      visualization_msgs::Marker m;
-      m.header = header;
-      m.ns = "map";
-      m.id = 0;
-      m.type = visualization_msgs::Marker::CUBE_LIST;
-      m.action = centers.empty() ? visualization_msgs::Marker::DELETE : visualization_msgs::Marker::ADD;
-      m.pose.orientation.w = 1.0;
-      m.scale.x = m.scale.y = m.scale.z = tree_->getResolution();
-      m.color.a = 1.0;
-      double zmin = 0.0, zmax = 1.0;
-      if (!centers.empty())
-      {
-        zmin = zmax = centers.front().z;
-        for (const Point3& p : centers)
-        {
-          zmin = std::min(zmin, p.z);
-          zmax = std::max(zmax, p.z);
-        }
-      }
-      m.points.reserve(centers.size());
-      m.colors.reserve(centers.size());
-      for (const Point3& p : centers)
-      {
-        geometry_msgs::Point gp;
-        gp.x = p.x;
-        gp.y = p.y;
-        gp.z = p.z;
-        m.points.push_back(gp);
-        const double h =
-            (1.0 - std::min(std::max((p.z - zmin) / std::max(zmax - zmin, 1e-9), 0.0), 1.0)) * config_.color_factor;
-        std_msgs::ColorRGBA c;
-        double r, g, b;
-        heightColor(h, &r, &g, &b);
-        c.r = static_cast<float>(r);
-        c.g = static_cast<float>(g);
-        c.b = static_cast<float>(b);
-        c.a = 1.0f;
-        m.colors.push_back(c);
-      }
-      markers.markers.push_back(m);
-      markers_pub_.publish(markers);
-    }
+    if (want(MapProduct::kCenters))
+      centers_pub_.publish(centersMessage(header, centers));
+    if (want(MapProduct::kMarkers))
+      markers_pub_.publish(markersMessage(header, centers));
   }
+  if (want(MapProduct::kProjected))
+    projected_pub_.publish(projectedMessage(header, stamp));
+}
 
-  if (latched || projected_pub_.getNumSubscribers() > 0)
+orchard_msgs::Octomap OctomapServer::binaryMessage(const std_msgs::Header& header) const
+{
+  orchard_msgs::Octomap msg;
+  msg.header = header;
+  msg.binary = true;
+  msg.id = tree_->getTreeType();
+  msg.resolution = tree_->getResolution();
+  std::stringstream data;
+  tree_->writeBinaryData(data);
+  const std::string bytes = data.str();
+  msg.data.assign(bytes.begin(), bytes.end());
+  return msg;
+}
+
+sensor_msgs::PointCloud2 OctomapServer::centersMessage(const std_msgs::Header& header,
+                                                       const std::vector<Point3>& centers) const
+{
+  sensor_msgs::PointCloud2 cloud;
+  cloud.header = header;
+  sensor_msgs::PointCloud2Modifier modifier(cloud);
+  modifier.setPointCloud2FieldsByString(1, "xyz");
+  modifier.resize(centers.size());
+  sensor_msgs::PointCloud2Iterator<float> x(cloud, "x"), y(cloud, "y"), z(cloud, "z");
+  for (const Point3& p : centers)
   {
-    const ProjectedGrid grid = projectMap(*tree_, config_.occupancy_min_z, config_.occupancy_max_z);
-    nav_msgs::OccupancyGrid msg;
-    msg.header = header;
-    msg.info.map_load_time = stamp;
-    msg.info.resolution = static_cast<float>(grid.resolution);
-    msg.info.width = grid.width;
-    msg.info.height = grid.height;
-    msg.info.origin.position.x = grid.origin_x;
-    msg.info.origin.position.y = grid.origin_y;
-    msg.info.origin.orientation.w = 1.0;
-    msg.data.assign(grid.data.begin(), grid.data.end());
-    projected_pub_.publish(msg);
+    *x = static_cast<float>(p.x);
+    *y = static_cast<float>(p.y);
+    *z = static_cast<float>(p.z);
+    ++x;
+    ++y;
+    ++z;
   }
+  return cloud;
+}
+
+visualization_msgs::MarkerArray OctomapServer::markersMessage(const std_msgs::Header& header,
+                                                              const std::vector<Point3>& centers) const
+{
+  // One CUBE_LIST per voxel size, as octomap_server; here every cube at the map resolution.
+  visualization_msgs::MarkerArray markers;
+  visualization_msgs::Marker m;
+  m.header = header;
+  m.ns = "map";
+  m.id = 0;
+  m.type = visualization_msgs::Marker::CUBE_LIST;
+  m.action = centers.empty() ? visualization_msgs::Marker::DELETE : visualization_msgs::Marker::ADD;
+  m.pose.orientation.w = 1.0;
+  m.scale.x = m.scale.y = m.scale.z = tree_->getResolution();
+  m.color.a = 1.0;
+  double zmin = 0.0, zmax = 1.0;
+  if (!centers.empty())
+  {
+    zmin = zmax = centers.front().z;
+    for (const Point3& p : centers)
+    {
+      zmin = std::min(zmin, p.z);
+      zmax = std::max(zmax, p.z);
+    }
+  }
+  m.points.reserve(centers.size());
+  m.colors.reserve(centers.size());
+  for (const Point3& p : centers)
+  {
+    geometry_msgs::Point gp;
+    gp.x = p.x;
+    gp.y = p.y;
+    gp.z = p.z;
+    m.points.push_back(gp);
+    const double h =
+        (1.0 - std::min(std::max((p.z - zmin) / std::max(zmax - zmin, 1e-9), 0.0), 1.0)) * config_.color_factor;
+    std_msgs::ColorRGBA c;
+    double r, g, b;
+    heightColor(h, &r, &g, &b);
+    c.r = static_cast<float>(r);
+    c.g = static_cast<float>(g);
+    c.b = static_cast<float>(b);
+    c.a = 1.0f;
+    m.colors.push_back(c);
+  }
+  markers.markers.push_back(m);
+  return markers;
+}
+
+nav_msgs::OccupancyGrid OctomapServer::projectedMessage(const std_msgs::Header& header, const ros::Time& stamp) const
+{
+  const ProjectedGrid grid = projectMap(*tree_, config_.occupancy_min_z, config_.occupancy_max_z);
+  nav_msgs::OccupancyGrid msg;
+  msg.header = header;
+  msg.info.map_load_time = stamp;
+  msg.info.resolution = static_cast<float>(grid.resolution);
+  msg.info.width = grid.width;
+  msg.info.height = grid.height;
+  msg.info.origin.position.x = grid.origin_x;
+  msg.info.origin.position.y = grid.origin_y;
+  msg.info.origin.orientation.w = 1.0;
+  msg.data.assign(grid.data.begin(), grid.data.end());
+  return msg;
 }
 
 bool OctomapServer::saveMap(orchard_msgs::SaveMap::Request& req, orchard_msgs::SaveMap::Response& res)
