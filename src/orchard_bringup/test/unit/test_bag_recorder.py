@@ -45,3 +45,23 @@ def test_live_detections_are_kept_after_the_gate_closes_camera_frames_are_not(tm
         stamps = [m.header.stamp for _, m, _ in bag.read_messages(topics=["/yolo/detections"])]
     assert counts.get("/yolo/detections") == 1 and "/camera/color/image_raw" not in counts
     assert stamps == [rospy.Time(12, 5)]
+
+
+def test_the_last_second_of_tf_before_a_hover_is_written_when_it_starts(tmp_path, monkeypatch):
+    from tf2_msgs.msg import TFMessage
+    from sensor_msgs.msg import Image
+    rospy.rostime.set_rostime_initialized(True)
+    rec = BagRecorder(str(tmp_path / "mission.bag"))
+    monkeypatch.setattr(rec, "start", lambda: None)
+    now = [100.0]
+    monkeypatch.setattr(rospy.Time, "now", staticmethod(lambda: rospy.Time.from_sec(now[0])))
+    for t in (98.0, 99.5, 99.9):            # 98.0 is older than the pre-roll second
+        now[0] = t
+        rec._cb(TFMessage(), "/tf")
+        rec._cb(Image(), "/camera/color/image_raw")   # frames are never pre-rolled
+    now[0] = 100.0
+    rec.set_recording(True)
+    rec.set_recording(False, tail=0.0)
+    with rosbag.Bag(rec.close()) as bag:
+        counts = {t: i.message_count for t, i in bag.get_type_and_topic_info().topics.items()}
+    assert counts.get("/tf") == 2 and "/camera/color/image_raw" not in counts

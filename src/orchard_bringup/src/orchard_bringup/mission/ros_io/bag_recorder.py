@@ -9,8 +9,10 @@ The recording gate (/mission/recording, orchard_msgs/RecordingGate, stamped at t
 written into the bag by the recorder itself at each switch (playback replays it, and tree_fusion
 compares its stamp with each frame's, so the same frames count as live); recording goes on for a
 short tail after the gate closes, so a frame stamped inside the gate but delivered late is kept.
-The live detections (ANSWERS) are written whenever the bag is open.
+The live detections (ANSWERS) are written whenever the bag is open; the last second of tf, odometry
+and camera_info before each hover (PREROLL_TOPICS) is written when its recording starts.
 """
+import collections
 import os
 import threading
 
@@ -30,6 +32,11 @@ LATCHED = {"/tf_static", "/sim/ground_truth/trees", "/trees/map"}
 # Written whenever the bag is open: a busy detector answers a hover's last frames long after the
 # gate closed, and `playback frames:=answered` reads from them which frames the live run answered.
 ANSWERS = {"/pcp/detections", "/yolo/detections"}
+# Kept for PREROLL seconds while not recording and written when a hover's recording starts: a
+# frame stamped just before the gate opened can arrive after it, and its pose and camera_info
+# came before (without them a replay cannot place that frame as the live run did).
+PREROLL_TOPICS = {"/tf", "/odom", "/camera/color/camera_info", "/camera/depth/camera_info"}
+PREROLL = 1.0   # s of ROS time
 
 
 def gate_message(on, tree_id=-1):
@@ -58,6 +65,7 @@ class BagRecorder:
         self.counts = {}
         self.latched = {}
         self.closed = False
+        self.preroll = collections.deque()   # (ROS time received, topic, msg) while not recording
         self.topics = list(topics or DEFAULT_TOPICS)
         self.subs = []
 
@@ -93,6 +101,11 @@ class BagRecorder:
                     self._write(topic, msg)
             elif self.bag is not None and (self.recording or topic in ANSWERS or rospy.Time.now() <= self.tail_until):
                 self._write(topic, msg)
+            elif topic in PREROLL_TOPICS:
+                now = rospy.Time.now()
+                self.preroll.append((now, topic, msg))
+                while self.preroll and self.preroll[0][0] < now - rospy.Duration(PREROLL):
+                    self.preroll.popleft()
 
     def set_recording(self, on, tail=0.5, gate=None):
         """Gate on: open the bag (once) and record, then write the gate (``gate``: the
@@ -107,6 +120,10 @@ class BagRecorder:
                 self.bag = rosbag.Bag(self.active_path, "w", compression=self.compression)
                 for topic, msg in self.latched.items():
                     self._write(topic, msg)
+            if on and not self.recording:
+                for _, topic, msg in self.preroll:
+                    self._write(topic, msg)
+                self.preroll.clear()
             if self.recording and not on:
                 self.tail_until = rospy.Time.now() + rospy.Duration(tail)
             self.recording = bool(on)
