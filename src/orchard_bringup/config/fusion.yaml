@@ -53,7 +53,8 @@ evaluation:                        # the paper's section 8 against /sim/ground_t
 node:                              # nodes/tree_fusion's own (ROS plumbing)
   use_gate: true                   # (bool) only frames while /mission/recording is true count (false for bags)
   publish_rate: 1.0                # (float, Hz, (0, 50]) /trees/fused
-  tf_timeout: 0.5                  # (float, s, [0, 10]) wait for the camera pose at a stamp (a busy CPU delays tf)
+  tf_timeout: 2.0                  # (float, s wall, [0, 10]) longest wait for the camera pose at a stamp while tf has
+                                   #   not reached it (a busy CPU delays tf); none once tf is past it
   image_buffer: 15                 # (int, -, [1, 300]) latest colour images kept for example frames
   examples_max: 6                  # (int, -, [0, 100]) example frames written under OUTPUT/frames/
   example_interval: 5.0            # (float, s, [0, 3600]) at least this much (sim) time between two examples

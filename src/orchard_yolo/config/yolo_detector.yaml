@@ -16,8 +16,9 @@ depth_buffer: 10            # (int, >= 1) latest aligned depth images kept; each
 depth_wait: 0.3             # (float, s of wall time, >= 0) wait this long for the aligned depth of the image's stamp
 image_queue: 3              # (int, >= 1) colour images queued while the detector works: a burst of frames under
                             #   load is answered, not dropped (1 = always the newest, lowest latency)
-tf_timeout: 0.3             # (float, s of wall time) wait for the camera <- map transform at the image stamp (the
-                            #   image may come before its tf on a busy machine: a missed one changes the height)
+tf_timeout: 2.0             # (float, s of wall time) longest wait for the camera <- map transform at the image
+                            #   stamp while tf has not yet reached that stamp (an image may come before its tf on a
+                            #   busy machine: a missed one changes the height); no wait once tf is past it
 min_image_side: 32          # (int, px) smaller colour images are ignored with a warning
 publish_annotated: true     # (bool) publish yolo/image_annotated (boxes + heights, the paper's figure 9)
 log_throttle: 5.0           # (float, s) repeat period of a problem's log after its first, unthrottled, report

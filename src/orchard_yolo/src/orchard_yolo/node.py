@@ -25,16 +25,9 @@ from .detect import DetectorConfig, detect
 from .height import HeightConfig, box_heights, scale_depth_to_image
 from .gate import GateTimeline
 from .stamp_buffer import StampBuffer
+from .tf_wait import TF_ERRORS, wait_for_transform, wait_wall
 
 METHODS = {"yolov3-tiny": TreeDetection.METHOD_YOLOV3_TINY, "yolov3": TreeDetection.METHOD_YOLOV3}
-
-
-def wait_wall(ready, timeout, step=0.002):
-    """Polls ready() until it holds or `timeout` s of wall time pass (ROS time may stand still: a
-    stepped bag waits for this node's answer)."""
-    deadline = time.monotonic() + timeout
-    while not ready() and time.monotonic() < deadline:
-        time.sleep(step)
 
 
 def _param_block(ns, cls):
@@ -65,7 +58,7 @@ class YoloDetectorNode:
         if self.depth_buffer < 1 or self.image_queue < 1:
             raise ValueError("depth_buffer (%d) and image_queue (%d) must be >= 1" % (self.depth_buffer,
                                                                                     self.image_queue))
-        self.tf_timeout = float(rospy.get_param("~tf_timeout", 0.3))
+        self.tf_timeout = float(rospy.get_param("~tf_timeout", 2.0))
         self.min_image_side = int(rospy.get_param("~min_image_side", 32))
         self.publish_annotated = bool(rospy.get_param("~publish_annotated", True))
         self.throttle = float(rospy.get_param("~log_throttle", 5.0))
@@ -183,12 +176,10 @@ class YoloDetectorNode:
             ids, pos, tframe = self.tree_ids, self.tree_pos, self.trees_frame
         if ids is None or not len(ids):
             return None, None, None
-        # Wait for the transform in wall time: tf2's own timeout sleeps in ROS time, which never
-        # advances while a stepped bag (playback) waits for this very answer.
-        wait_wall(lambda: self.tf_buffer.can_transform(frame, tframe, stamp), self.tf_timeout)
+        wait_for_transform(self.tf_buffer, frame, tframe, stamp, self.tf_timeout)
         try:
             t = self.tf_buffer.lookup_transform(frame, tframe, stamp)
-        except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException) as exc:
+        except TF_ERRORS as exc:
             self._problem("tf", "no transform %s -> %s at the image stamp %.3f (%s: %s): distance from depth instead"
                           % (tframe, frame, stamp.to_sec(), type(exc).__name__, str(exc).strip()))
             return None, None, None
