@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Run every test of the workspace and print one closing line `N passed, N failed`.
 
-Three kinds, all headless:
+Four kinds, all headless:
+  0. catkin_lint --strict over src/ (one test: every package's CMakeLists.txt and package.xml),
   1. C++ gtests registered with catkin_add_gtest (`catkin_make run_tests`),
   2. Python unit tests with pytest (every `test/unit` folder of a package),
   3. rostests: every `*.test` under a package's `test/` folder, one rostest (and so one
@@ -77,6 +78,21 @@ def run(cmd, log_path, env=None, timeout=None):
         except subprocess.TimeoutExpired:
             log.write("\n[run_tests] TIMEOUT after %s s\n" % timeout)
             return 124
+
+
+def run_lint(tally, args):
+    """catkin_lint --strict on src/: one test case, failed on any warning or error."""
+    log = os.path.join(RESULTS, "catkin_lint.log")
+    lint = os.path.join(os.path.dirname(args.python), "catkin_lint")
+    start = time.time()
+    rc = run([lint if os.path.exists(lint) else "catkin_lint", "--strict", "-q", os.path.join(ROOT, "src")], log)
+    seconds = time.time() - start
+    tally.timings.append((seconds, "catkin_lint.src"))
+    if rc == 0:
+        tally.passed += 1
+    else:
+        tally.add_failure("catkin_lint.src (exit %d, see %s)" % (rc, os.path.relpath(log, ROOT)))
+    print("[lint]    catkin_lint --strict src: %s  %.0f s" % ("clean" if rc == 0 else "FAILED", seconds))
 
 
 def run_gtests(tally, args):
@@ -163,8 +179,8 @@ def run_rostests(tally, args):
 def main():
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--only", choices=["gtest", "pytest", "rostest"], action="append",
-                        help="run only this kind (repeatable); default: all three")
+    parser.add_argument("--only", choices=["lint", "gtest", "pytest", "rostest"], action="append",
+                        help="run only this kind (repeatable); default: all four")
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 2,
                         help="parallel build jobs for the gtests (default: cores)")
     parser.add_argument("--python", default=None,
@@ -179,10 +195,10 @@ def main():
     os.makedirs(os.path.join(ROOT, "build", "ros_logs"), exist_ok=True)
     os.environ.setdefault("ROS_LOG_DIR", os.path.join(ROOT, "build", "ros_logs"))
     os.environ.setdefault("MPLBACKEND", "Agg")
-    kinds = args.only or ["gtest", "pytest", "rostest"]
+    kinds = args.only or ["lint", "gtest", "pytest", "rostest"]
     tally = Tally()
     start = time.time()
-    for kind, runner in (("gtest", run_gtests), ("pytest", run_pytest), ("rostest", run_rostests)):
+    for kind, runner in (("lint", run_lint), ("gtest", run_gtests), ("pytest", run_pytest), ("rostest", run_rostests)):
         if kind in kinds:
             began = time.time()
             runner(tally, args)

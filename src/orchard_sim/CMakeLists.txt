@@ -3,6 +3,7 @@ project(orchard_sim)
 find_package(catkin REQUIRED COMPONENTS orchard_msgs rospy)
 catkin_python_setup()
 catkin_package(CATKIN_DEPENDS orchard_msgs rospy LIBRARIES orchard_render)
+include_directories(${catkin_INCLUDE_DIRS})
 
 # The simulated D435i's rasteriser: ROS-free C++ (render/), loaded by orchard_sim/raster.py.
 # Why -ffp-contract=off: no fused multiply-adds, so every build (x86 SSE2, AVX2, ARM) gives the
@@ -42,6 +43,6 @@ if(CATKIN_ENABLE_TESTING)
   endif()
 endif()
 
-file(GLOB SIM_NODES LIST_DIRECTORIES false ${PROJECT_SOURCE_DIR}/nodes/[a-z]*)
-catkin_install_python(PROGRAMS ${SIM_NODES} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+catkin_install_python(PROGRAMS nodes/make_dataset nodes/preview_world nodes/sim_node
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

@@ -7,8 +7,8 @@ find_package(catkin REQUIRED COMPONENTS ${YOLO_DEPS})
 catkin_python_setup()
 catkin_package(CATKIN_DEPENDS ${YOLO_DEPS})
 
-file(GLOB YOLO_NODES ${PROJECT_SOURCE_DIR}/nodes/*)
-catkin_install_python(PROGRAMS ${YOLO_NODES} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+catkin_install_python(PROGRAMS nodes/evaluate nodes/export nodes/info nodes/train nodes/yolo_detector
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY cfg config launch weights DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
