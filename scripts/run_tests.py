@@ -2,8 +2,11 @@
 """Run every test of the workspace and print one closing line `N passed, N failed`.
 
 Four kinds, all headless:
-  0. catkin_lint --strict over src/ (one test: every package's CMakeLists.txt and package.xml),
-  1. C++ gtests registered with catkin_add_gtest (`catkin_make run_tests`),
+  0. catkin_lint --strict over src/ (one test: every package's CMakeLists.txt and package.xml), and
+     one test that every rostest file and unit test folder is registered with catkin, so that
+     `catkin_make run_tests` runs the same set as this script,
+  1. C++ gtests registered with catkin_add_gtest and roslaunch_add_file_check's checks (each
+     package's run_tests_<pkg>_gtest and run_tests_<pkg>_roslaunch-check targets),
   2. Python unit tests with pytest (every `test/unit` folder of a package),
   3. rostests: every `*.test` under a package's `test/` folder, one rostest (and so one
      roscore on its own port) per file.
@@ -14,6 +17,7 @@ Exit status is non-zero on any failure or when no test ran.
 import argparse
 import glob
 import os
+import re
 import subprocess
 import sys
 import time
@@ -81,7 +85,8 @@ def run(cmd, log_path, env=None, timeout=None):
 
 
 def run_lint(tally, args):
-    """catkin_lint --strict on src/: one test case, failed on any warning or error."""
+    """catkin_lint --strict on src/ and the catkin registration check: one test case each."""
+    check_registration(tally, args)
     log = os.path.join(RESULTS, "catkin_lint.log")
     lint = os.path.join(os.path.dirname(args.python), "catkin_lint")
     start = time.time()
@@ -95,21 +100,70 @@ def run_lint(tally, args):
     print("[lint]    catkin_lint --strict src: %s  %.0f s" % ("clean" if rc == 0 else "FAILED", seconds))
 
 
+def build_targets(pattern):
+    """Targets of the configured build whose name matches ``pattern`` (make help)."""
+    out = subprocess.run(["make", "-C", os.path.join(ROOT, "build"), "help"], stdout=subprocess.PIPE,
+                         stderr=subprocess.DEVNULL, universal_newlines=True).stdout
+    names = [line.split()[-1] for line in out.splitlines() if line.startswith("... ")]
+    return sorted(n for n in names if re.fullmatch(pattern, n))
+
+
+def registered_tests():
+    """Names of the tests registered with catkin (ctest -N in build/)."""
+    out = subprocess.run(["ctest", "-N"], cwd=os.path.join(ROOT, "build"), stdout=subprocess.PIPE,
+                         stderr=subprocess.DEVNULL, universal_newlines=True).stdout
+    return set(re.findall(r"Test\s+#\d+: (\S+)", out))
+
+
+def check_registration(tally, args):
+    """Every rostest file and unit test folder is registered with catkin (add_rostest,
+    catkin_run_tests_target pytest), so that `catkin_make run_tests` runs what this script runs."""
+    registered = registered_tests()
+    missing = []
+    for path in rostest_files():
+        pkg, rel = package_of(path)
+        if "_ctest_%s_rostest_%s" % (pkg, rel.replace("/", "_")) not in registered:
+            missing.append("%s: add_rostest(%s)" % (pkg, rel))
+    for d in unit_test_dirs():
+        pkg, rel = package_of(d)
+        if "_ctest_%s_pytest_unit" % pkg not in registered:
+            missing.append("%s: catkin_run_tests_target(pytest unit ...) for %s" % (pkg, rel))
+    tally.timings.append((0.0, "registration.catkin"))
+    if missing:
+        tally.add_failure("registration.catkin: not registered: %s" % "; ".join(missing))
+    else:
+        tally.passed += 1
+    print("[lint]    tests registered with catkin: %s" % ("all" if not missing else "MISSING " + "; ".join(missing)))
+
+
+def package_of(path):
+    """(package, path relative to it) of a file or folder under src/."""
+    rel = os.path.relpath(os.path.realpath(path), os.path.realpath(os.path.join(ROOT, "src")))
+    pkg, _, rest = rel.partition(os.sep)
+    return pkg, rest
+
+
 def run_gtests(tally, args):
+    """The gtests and roslaunch file checks: each package's run_tests_<pkg>_gtest and
+    run_tests_<pkg>_roslaunch-check targets (its pytest and rostests run below)."""
     out = os.path.join(ROOT, "build", "test_results")
     subprocess.run(["rm", "-rf", out])
     log = os.path.join(RESULTS, "gtest.log")
     start = time.time()
-    rc = run(["catkin_make", "-j%d" % args.jobs, "run_tests"], log)
-    files = sorted(glob.glob(os.path.join(out, "*", "gtest-*.xml")))
+    targets = build_targets(r"run_tests_\w+_(gtest|roslaunch-check)")
+    rc = run(["catkin_make", "-j%d" % args.jobs] + targets, log) if targets else 0
+    files = sorted(glob.glob(os.path.join(out, "*", "gtest-*.xml")) +
+                   glob.glob(os.path.join(out, "*", "roslaunch-check_*.xml")))
     before_p, before = tally.passed, tally.failed
     for f in files:
         tally.add_file(f)
     print("[gtest]   %d result files, %d passed, %d failed  %.0f s (log: %s)"
           % (len(files), tally.passed - before_p, tally.failed - before, time.time() - start,
              os.path.relpath(log, ROOT)))
+    if not targets:
+        tally.add_failure("no run_tests_<package>_gtest target in build/: is the workspace configured?")
     if rc != 0 and tally.failed == before:
-        tally.add_failure("catkin_make run_tests exited %d" % rc)
+        tally.add_failure("catkin_make %s exited %d" % (" ".join(targets), rc))
 
 
 def unit_test_dirs():
