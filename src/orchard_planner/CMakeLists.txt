@@ -64,7 +64,9 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_planner_core orchard_planner_core)
   catkin_add_gtest(test_planner_conversions test/gtest/test_conversions.cpp)
   target_link_libraries(test_planner_conversions orchard_planner_ros)
-  # rostests: test/rostest/*.test are found and run by scripts/run_tests.py.
+  # rostests registered: `catkin_make run_tests` runs what `make test` runs.
+  find_package(rostest REQUIRED)
+  add_rostest(test/rostest/plan_path.test)
   find_package(roslaunch REQUIRED)
   roslaunch_add_file_check(launch)
 endif()
