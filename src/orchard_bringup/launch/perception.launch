@@ -18,7 +18,7 @@
   <arg name="fusion" default="true" doc="run tree_fusion"/>
   <arg name="output" default="" doc="folder of perception.json and frames/ (empty: /tree_fusion/save refuses)"/>
   <arg name="source" default="live" doc="live | bag, written into perception.json"/>
-  <arg name="yolo_gate" default="false" doc="live: YOLO skips the frames the recording gate closes (saves its CPU outside the hovers)"/>
+  <arg name="yolo_gate" default="true" doc="live: YOLO skips the frames the recording gate closes (saves its CPU outside the hovers)"/>
   <arg name="gate" default="$(eval arg('source') == 'live')" doc="only frames while /mission/recording is true count (default: true live, false for bags)"/>
   <arg name="fusion_config" default="$(find orchard_bringup)/config/fusion.yaml" doc="tree_fusion parameters"/>
 
@@ -39,10 +39,9 @@
     <arg name="runtime" value="$(arg yolo_runtime)"/>
     <arg name="camera" value="$(arg camera)"/>
     <arg name="trees" value="$(arg trees)"/>
-    <!-- yolo_gate:=true: live, YOLO spends no CPU on frames the recording gate closes (no one counts
-         them). Off by default: with it on, YOLO met the first frames of a hover before their tf
-         (ExtrapolationException, the box height then from the depth) and one tree's replayed YOLO
-         height was 7-9 cm from the live one -->
+    <!-- yolo_gate (default true): live, YOLO spends no CPU on frames the recording gate closes (no
+         one counts them); it then meets a hover's first frames at once, often before their tf, and
+         waits for it (yolo_detector's tf_timeout) -->
     <arg name="gate_topic" value="$(eval '/mission/recording' if arg('yolo_gate') and arg('gate') and arg('source') == 'live' else '')"/>
   </include>
   <node if="$(arg fusion)" pkg="orchard_bringup" type="tree_fusion" name="tree_fusion" output="screen">

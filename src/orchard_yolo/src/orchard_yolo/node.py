@@ -77,7 +77,8 @@ class YoloDetectorNode:
         self.tree_ids, self.tree_pos, self.trees_frame = None, None, None
         self.warned = set()
 
-        self.tf_buffer = tf2_ros.Buffer(cache_time=rospy.Duration(10.0))
+        # A long cache: a stepped bag may publish tf well past a frame still being detected.
+        self.tf_buffer = tf2_ros.Buffer(cache_time=rospy.Duration(120.0))
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
         self.pub = rospy.Publisher("yolo/detections", TreeDetectionArray, queue_size=5)
         self.pub_depth = rospy.Publisher("yolo/detections_depth", TreeDetectionArray, queue_size=5)
@@ -231,16 +232,17 @@ class YoloDetectorNode:
                     self.pub_image.publish(rc.rgb_to_image_msg(
                         annotate(rgb, np.zeros((0, 6)), [], banner="no model: %s" % self.model_error), msg.header))
                 return
+        intr = rc.scaled_intrinsics(self.intr, w, h)
+        if intr is None:
+            self._problem("info", "no camera_info on camera/color/camera_info yet: heights and positions are NaN")
+        # The pose first, while tf around the image's stamp is fresh, then the detection.
+        T, ids, pos = self._T_camera_map(msg.header.frame_id, msg.header.stamp) if intr is not None else (None,) * 3
         try:
             det = detect(self.runner, rgb, self.det_cfg)
         except Exception as exc:
             self._problem("detect", "detection failed: %s: %s" % (type(exc).__name__, exc), "error")
             return
-        intr = rc.scaled_intrinsics(self.intr, w, h)
-        if intr is None:
-            self._problem("info", "no camera_info on camera/color/camera_info yet: heights and positions are NaN")
         depth = self._depth_for(msg.header.stamp, w, h) if self.use_depth else None
-        T, ids, pos = self._T_camera_map(msg.header.frame_id, msg.header.stamp) if intr is not None else (None,) * 3
         hs = [box_heights(d, intr, self.height_cfg, depth, T, ids, pos) for d in det]
         dt = time.time() - t0
         self.pub.publish(rc.detection_array_msg(msg.header, [rc.detection_msg(d, self.method, b) for d, b in
