@@ -63,6 +63,7 @@ class StepResult:
     frames: List[CameraFrame] = field(default_factory=list)
     collision: Optional[Collision] = None
     odom_due: bool = False
+    clock_due: bool = False     # /clock: at clock_rate, and with every frame, odometry or collision
 
 
 def default_home(world, offset=2.0):
@@ -122,6 +123,8 @@ class Simulator:
         self.time = 0.0
         self._physics_period = 1.0 / sim_cfg.physics_rate
         self._odom_period = 1.0 / sim_cfg.odom_rate
+        self._clock_period = 1.0 / sim_cfg.clock_rate
+        self._next_clock = 0.0
         self._frame_period = 1.0 / d.fps
         self._next_physics = self._physics_period
         self._next_odom = 0.0
@@ -188,6 +191,10 @@ class Simulator:
         if self.camera_enabled and self._next_frame <= self.time + _EPS:
             result.frames.append(self.render_frame(self.streams))
             self._next_frame += self._frame_period
+        while self._next_clock <= self.time + _EPS:
+            result.clock_due = True
+            self._next_clock += self._clock_period
+        result.clock_due = result.clock_due or result.odom_due or bool(result.frames) or result.collision is not None
         return result
 
     def _near_ground_allowed(self):

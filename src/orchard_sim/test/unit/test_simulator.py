@@ -69,6 +69,20 @@ def test_odom_is_due_at_its_rate(world):
     assert due == 51                              # t = 0, 0.02, ..., 1.0
 
 
+def test_clock_is_due_at_its_rate_and_with_every_frame(world):
+    sim = make_sim(world, enabled=True, odom_rate=10.0, clock_rate=20.0)
+    due, ticks = [], 0
+    while sim.time < 1.0 - 1e-9:
+        r = sim.step()
+        ticks += 1
+        if r.clock_due:
+            due.append(r.time)
+        if r.frames or r.odom_due:
+            assert r.clock_due                    # every stamped message has its clock
+    assert ticks == 101 and 21 <= len(due) < ticks    # 20 Hz plus the frames' times, not 100 Hz
+    assert np.all(np.diff(due) <= 0.05 + 1e-9)
+
+
 def test_colour_and_depth_rates_must_agree(world):
     camera = CameraConfig(depth=StreamConfig(640, 480, 71.2, 58.0, 15.0), color=StreamConfig(640, 480, 54.5, 42.0, 30.0))
     with pytest.raises(ConfigError) as err:
