@@ -29,11 +29,31 @@ catkin_package(
 include_directories(include ${catkin_INCLUDE_DIRS} ${PCL_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR} ${YAML_INCLUDE_DIR})
 add_definitions(${PCL_DEFINITIONS})
 
+# The fast stages (src/lib/fast/): their inner loops as portable C++ for every CPU and, on x86
+# with ORCHARD_PCP_SIMD, as AVX2 + FMA intrinsics picked at run time (include/orchard_pcp/isa.h;
+# ORCHARD_PCP_ISA=baseline forces the portable ones). OFF builds the portable loops alone, as an
+# ARM build does.
+option(ORCHARD_PCP_SIMD "build the fast stages' AVX2 kernels (x86 only)" ON)
+set(PCP_FAST_SOURCES src/lib/fast/isa.cpp src/lib/fast/kernels_portable.cpp src/lib/fast/cell_grid.cpp
+  src/lib/fast/select.cpp src/lib/fast/voxel.cpp src/lib/fast/outliers.cpp src/lib/fast/mls_solve.cpp
+  src/lib/fast/mls.cpp src/lib/fast/ground.cpp src/lib/fast/clusters.cpp)
+set(PCP_ISAS baseline)
+if(ORCHARD_PCP_SIMD AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|i.86")
+  list(APPEND PCP_FAST_SOURCES src/lib/fast/kernels_avx2.cpp)
+  list(APPEND PCP_ISAS avx2)
+endif()
+message(STATUS "orchard_pcp: fast stages built for ${PCP_ISAS} (${CMAKE_SYSTEM_PROCESSOR})")
+
 # ROS-free core: configuration, the stages (PCL and grid implementations), the pipeline.
 add_library(orchard_pcp
-  src/lib/config.cpp src/lib/pipeline.cpp src/lib/stages_pcl.cpp src/lib/stages_fast.cpp
-  src/lib/stacked_merge.cpp)
-
+  src/lib/config.cpp src/lib/pipeline.cpp src/lib/stages_pcl.cpp src/lib/stacked_merge.cpp
+  ${PCP_FAST_SOURCES})
+# Why -ffp-contract=off: the compiler fuses no multiply-add on its own (GCC does on ARM and in
+# AVX2 code), so the portable and the AVX2 kernels do the same operations: the same bits.
+target_compile_options(orchard_pcp PRIVATE -ffp-contract=off)
+if("avx2" IN_LIST PCP_ISAS)
+  set_source_files_properties(src/lib/fast/isa.cpp PROPERTIES COMPILE_DEFINITIONS ORCHARD_PCP_HAVE_AVX2)
+endif()
 
 target_link_libraries(orchard_pcp ${PCL_COMMON_LIBRARIES} ${PCL_FILTERS_LIBRARIES} ${PCL_SEARCH_LIBRARIES}
   ${PCL_KDTREE_LIBRARIES} ${PCL_SAMPLE_CONSENSUS_LIBRARIES} ${PCL_SEGMENTATION_LIBRARIES}
@@ -79,8 +99,16 @@ if(CATKIN_ENABLE_TESTING)
   # One gtest binary for the core (stages, pipeline, configuration), one for the ROS converters
   # and the fuzz test (no master needed for either).
   catkin_add_gtest(test_pcp_core test/gtest/main.cpp test/gtest/test_stages.cpp test/gtest/test_pipeline.cpp
-    test/gtest/test_config.cpp test/gtest/test_stacked_merge.cpp)
+    test/gtest/test_config.cpp test/gtest/test_stacked_merge.cpp test/gtest/test_isa.cpp)
   target_link_libraries(test_pcp_core orchard_pcp)
+  target_include_directories(test_pcp_core PRIVATE src/lib/fast)
+  # The same tests once more on the portable kernels (the path of a CPU without AVX2, ARM's).
+  if(TARGET test_pcp_core)
+    get_target_property(_pcp_test_dir test_pcp_core RUNTIME_OUTPUT_DIRECTORY)
+    catkin_run_tests_target(gtest test_pcp_core_portable gtest-test_pcp_core_portable.xml
+      COMMAND "ORCHARD_PCP_ISA=baseline ${_pcp_test_dir}/test_pcp_core --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/gtest-test_pcp_core_portable.xml"
+      DEPENDENCIES test_pcp_core)
+  endif()
   catkin_add_gtest(test_pcp_ros test/gtest/main.cpp test/gtest/test_conversions.cpp test/gtest/test_fuzz.cpp)
   target_link_libraries(test_pcp_ros orchard_pcp_ros orchard_pcp ${catkin_LIBRARIES})
   target_compile_definitions(test_pcp_core PRIVATE ORCHARD_PCP_CONFIG="${PROJECT_SOURCE_DIR}/config/pcp.yaml"

@@ -1,6 +1,6 @@
 // The stages of the pipeline as free functions, each with the PCL implementation the paper used
 // (stages_pcl.cpp) and, where the project has one, a faster grid implementation
-// (stages_fast.cpp). Pipeline (pipeline.h) chains them; tests call them one by one.
+// (src/lib/fast/). Pipeline (pipeline.h) chains them; tests call them one by one.
 #pragma once
 
 #include <Eigen/Core>
