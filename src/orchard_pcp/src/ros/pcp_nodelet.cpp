@@ -22,6 +22,7 @@
 #include <mutex>
 
 #include "orchard_pcp/config.h"
+#include "orchard_pcp/isa.h"
 #include "orchard_pcp/pipeline.h"
 #include "orchard_pcp/ros/conversions.h"
 #include "orchard_pcp/ros/ros_params.h"
@@ -68,8 +69,8 @@ void PcpNodelet::onInit() {
     return;
   }
   pipeline_.reset(new Pipeline(config));
-  NODELET_INFO("[pcp::onInit] input %s, map frame '%s'; configuration:\n%s", opt_.input.c_str(),
-               opt_.map_frame.c_str(), describe(config).c_str());
+  NODELET_INFO("[pcp::onInit] input %s, map frame '%s'; fast stages' kernels: %s; configuration:\n%s",
+               opt_.input.c_str(), opt_.map_frame.c_str(), isaChoice().c_str(), describe(config).c_str());
 
   if (opt_.publish_map_detections || config.height.axis == HeightAxis::kGravity) {
     tf_buffer_.reset(new tf2_ros::Buffer(ros::Duration(10.0)));

@@ -1,6 +1,7 @@
 // bench_pcp: the paper-order chain (PCL, as fig. 6) against the project's fast configuration on
 // the same 1280x720 simulated frames, in one run on one core: per-stage ms, total FPS, the
-// speed ratio, and whether both give the same accepted clusters with heights within 1 cm.
+// speed ratio, and whether both give the same accepted clusters with heights within 1 cm; then
+// the fast configuration on the portable kernels against the SIMD ones (isa.h), as a ratio.
 //
 //   bench_pcp [FOLDER] [--repeat N] [--params FILE.yaml] [--json FILE]
 //
@@ -28,6 +29,7 @@
 
 #include "orchard_pcp/cloud_io.h"
 #include "orchard_pcp/config.h"
+#include "orchard_pcp/isa.h"
 #include "orchard_pcp/pipeline.h"
 #include "orchard_pcp/ros/conversions.h"
 
@@ -143,6 +145,67 @@ Agreement compare(const Run& a, const Run& b, const std::vector<Frame>& frames) 
   return g;
 }
 
+template <typename T>
+bool sameBits(const T& a, const T& b) {
+  return std::memcmp(&a, &b, sizeof(T)) == 0;
+}
+
+// Frames whose results (points after each stage, ground plane, every cluster's status, size,
+// height, widths, centroid) are the same to the bit in both runs.
+int framesIdentical(const Run& a, const Run& b) {
+  int same = 0;
+  for (std::size_t i = 0; i < a.results.size(); ++i) {
+    const Result &x = a.results[i], &y = b.results[i];
+    bool eq = x.stages.size() == y.stages.size() && x.clusters.size() == y.clusters.size() &&
+              sameBits(x.ground_plane, y.ground_plane);
+    for (std::size_t s = 0; eq && s < x.stages.size(); ++s) eq = x.stages[s].points == y.stages[s].points;
+    for (std::size_t c = 0; eq && c < x.clusters.size(); ++c) {
+      const TreeCluster &p = x.clusters[c], &q = y.clusters[c];
+      eq = p.status == q.status && p.point_count == q.point_count && sameBits(p.height, q.height) &&
+           sameBits(p.width, q.width) && sameBits(p.trunk_diameter, q.trunk_diameter) &&
+           sameBits(p.crown_width, q.crown_width) && sameBits(p.centroid, q.centroid);
+    }
+    same += eq;
+  }
+  return same;
+}
+
+std::string cpuName() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("model name", 0) == 0 && line.find(':') != std::string::npos) return line.substr(line.find(':') + 2);
+  return "unknown CPU";
+}
+
+// The fast configuration on the portable kernels against `simd` (the same configuration on the
+// active SIMD kernels): per-stage CPU ms, the speed-up, and the frames identical to the bit.
+void comparePortable(const Config& fast, const std::vector<Frame>& frames, int repeat, const Run& simd,
+                     std::ostream& json) {
+  const Isa active = activeIsa();
+  useIsa(Isa::kBaseline);
+  const Run portable = runConfig(fast, frames, repeat);
+  useIsa(active);
+  const double n = static_cast<double>(frames.size());
+  const int same = framesIdentical(portable, simd);
+  std::cout << "\n[bench_pcp] fast configuration, portable kernels (baseline) against " << isaName(active)
+            << " on " << cpuName() << " (thread CPU ms per frame)\n";
+  std::cout << "  " << std::left << std::setw(11) << "stage" << std::right << std::setw(10) << "baseline"
+            << std::setw(10) << isaName(active) << std::setw(9) << "ratio\n";
+  for (const auto& st : simd.stage_order) {
+    const double pb = portable.stage_cpu.at(st) / n, sb = simd.stage_cpu.at(st) / n;
+    std::cout << "  " << std::left << std::setw(11) << st << std::right << std::setw(10) << pb << std::setw(10) << sb
+              << std::setw(8) << (sb > 0 ? pb / sb : 0.0) << "\n";
+  }
+  std::cout << "  " << std::left << std::setw(11) << "total" << std::right << std::setw(10) << portable.cpu / n
+            << std::setw(10) << simd.cpu / n << std::setw(8) << portable.cpu / simd.cpu << "\n";
+  std::cout << "[bench_pcp] SIMD speed-up " << portable.cpu / simd.cpu << "x (CPU); " << same << "/" << frames.size()
+            << " frames with results identical to the bit\n";
+  json << ", \"portable\": {\"isa\": \"" << isaName(active) << "\", \"cpu\": \"" << cpuName()
+       << "\", \"baseline_ms\": " << portable.cpu / n << ", \"simd_ms\": " << simd.cpu / n
+       << ", \"ratio_cpu\": " << portable.cpu / simd.cpu << ", \"frames_identical\": " << same << "}";
+}
+
 std::vector<Frame> loadFrames(const std::string& folder) {
   std::vector<std::string> files;
   for (const std::string sub : {"", "/leafy", "/leafless"}) {
@@ -230,6 +293,7 @@ int main(int argc, char** argv) {
     std::cerr << "[bench_pcp] bad parameter " << e.what() << "\n";
     return 2;
   }
+  std::cout << "[bench_pcp] fast stages' kernels: " << isaChoice() << "\n";
   std::cout << "[bench_pcp] " << frames.size() << " frames of " << frames.front().cloud->width << "x"
             << frames.front().cloud->height << " from " << folder << "; one thread; the fastest of " << repeat
             << " runs per frame (paper order: of " << std::max(1, repeat / 2) << ")\n";
@@ -286,6 +350,8 @@ int main(int argc, char** argv) {
             << g.paper_trees << ", fast " << g.fast_trees << ", matched " << g.matched << "; height difference max "
             << 100.0 * g.max_dh << " cm, mean " << (g.matched ? 100.0 * g.sum_dh / g.matched : 0.0) << " cm\n";
   for (const auto& d : g.differing) std::cout << "[bench_pcp]   differs: " << d << "\n";
+  std::ostringstream portable_json;
+  if (activeIsa() != Isa::kBaseline) comparePortable(fast, frames, repeat, b, portable_json);
   if (!json.empty()) {
     std::ofstream o(json);
     o << "{\"frames\": " << frames.size() << ", \"paper\": {\"fps_cpu\": " << fa << ", \"fps_wall\": "
@@ -297,7 +363,7 @@ int main(int argc, char** argv) {
       o << (i ? ", " : "") << "\"" << b.stage_order[i] << "\": " << b.stage_cpu.at(b.stage_order[i]) / n;
     o << "}}, \"ratio_cpu\": " << fb / fa << ", \"frames_same\": " << g.frames_same << ", \"paper_trees\": "
       << g.paper_trees << ", \"fast_trees\": " << g.fast_trees << ", \"matched\": " << g.matched
-      << ", \"max_height_difference_m\": " << g.max_dh << "}\n";
+      << ", \"max_height_difference_m\": " << g.max_dh << portable_json.str() << "}\n";
   }
   return 0;
 }
