@@ -60,7 +60,7 @@ target_link_libraries(orchard_pcp ${PCL_COMMON_LIBRARIES} ${PCL_FILTERS_LIBRARIE
   ${PCL_SURFACE_LIBRARIES} ${YAML_LIBRARY})
 
 # Files in / JSON out for the tools (PCL io).
-add_library(orchard_pcp_io src/lib/cloud_io.cpp)
+add_library(orchard_pcp_io src/lib/cloud_io.cpp src/lib/cloud_check.cpp)
 target_link_libraries(orchard_pcp_io orchard_pcp ${PCL_IO_LIBRARIES})
 
 # ROS side without a node handle: message validation and conversions, parameter reading.
@@ -109,6 +109,9 @@ if(CATKIN_ENABLE_TESTING)
       COMMAND "ORCHARD_PCP_ISA=baseline ${_pcp_test_dir}/test_pcp_core --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/gtest-test_pcp_core_portable.xml"
       DEPENDENCIES test_pcp_core)
   endif()
+  # The .pcd / .ply pre-check on generated bad files.
+  catkin_add_gtest(test_pcp_io test/gtest/main.cpp test/gtest/test_cloud_check.cpp)
+  target_link_libraries(test_pcp_io orchard_pcp_io orchard_pcp)
   catkin_add_gtest(test_pcp_ros test/gtest/main.cpp test/gtest/test_conversions.cpp test/gtest/test_fuzz.cpp)
   target_link_libraries(test_pcp_ros orchard_pcp_ros orchard_pcp ${catkin_LIBRARIES})
   target_compile_definitions(test_pcp_core PRIVATE ORCHARD_PCP_CONFIG="${PROJECT_SOURCE_DIR}/config/pcp.yaml"

@@ -4,8 +4,10 @@
 #include <pcl/io/ply_io.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <dirent.h>
 #include <fstream>
 #include <iomanip>
@@ -70,7 +72,9 @@ std::string jsonEscape(const std::string& s) {
   return out;
 }
 
-Cloud::Ptr loadCloud(const std::string& path) {
+Cloud::Ptr loadCloud(const std::string& path, const CloudFileLimits& limits) {
+  const CloudFileCheck check = checkCloudFile(path, limits);
+  if (!check.ok) throw CloudFileRefused(path, check.reason);
   Cloud::Ptr cloud(new Cloud);
   int rc = -1;
   if (endsWith(path, ".pcd")) {
@@ -166,6 +170,8 @@ void writeClusterPoints(const Result& r, const std::string& path, std::size_t mi
       out.write(reinterpret_cast<const char*>(rec), sizeof(rec));
     }
   }
+  out.close();
+  if (!out) throw std::runtime_error(path + ": cannot be written (" + std::strerror(errno) + ")");
 }
 
 }  // namespace orchard_pcp
