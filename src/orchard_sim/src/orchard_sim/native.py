@@ -17,6 +17,7 @@ _i32p = np.ctypeslib.ndpointer(np.int32, flags="C_CONTIGUOUS")
 _i16p = np.ctypeslib.ndpointer(np.int16, flags="C_CONTIGUOUS")
 _u8p = np.ctypeslib.ndpointer(np.uint8, flags="C_CONTIGUOUS")
 _lib = None
+_missing = None     # why the library did not load: looked for once, not at every call
 
 
 class NativeUnavailable(RuntimeError):
@@ -35,9 +36,11 @@ def _library_paths():
 
 def library():
     """The loaded liborchard_render (ctypes), its functions typed; NativeUnavailable if none."""
-    global _lib
+    global _lib, _missing
     if _lib is not None:
         return _lib
+    if _missing is not None:
+        raise NativeUnavailable(_missing)
     tried = []
     for path in _library_paths():
         if not os.path.isfile(path):
@@ -48,8 +51,9 @@ def library():
         except OSError as exc:
             tried.append("%s: %s" % (path, exc))
     else:
-        raise NativeUnavailable("%s not found (build the workspace: make build)%s"
-                                % (LIBRARY, "; " + "; ".join(tried) if tried else ""))
+        _missing = "%s not found (build the workspace: make build)%s" % (
+            LIBRARY, "; " + "; ".join(tried) if tried else "")
+        raise NativeUnavailable(_missing)
     vp, ci, cf, cd = ctypes.c_void_p, ctypes.c_int, ctypes.c_float, ctypes.c_double
     lib.orr_scene_create.restype = vp
     lib.orr_scene_create.argtypes = [_f32p, ci, _i32p, ci, _f32p, _i32p, cf, ctypes.c_char_p, ci]

@@ -116,3 +116,24 @@ def test_noise_config_validation_names_the_field():
     assert err.value.param == "camera/noise/holes"
     assert DepthNoiseConfig(seed=5).make_rng(9).integers(1000) == np.random.default_rng(5).integers(1000)
     assert DepthNoiseConfig().make_rng(9).integers(1000) == np.random.default_rng(9).integers(1000)
+
+
+def test_compiled_coloured_cloud_equals_the_numpy_one_packed_too():
+    from orchard_sim import native
+    from orchard_sim.depth_noise import coloured_cloud, pack_cloud
+    if not native.available():
+        pytest.fail("liborchard_render.so does not load: build the workspace (make build)")
+    depth_intr = cm.Intrinsics.from_fov(W, H, 87.0, 58.0)
+    color_intr = cm.Intrinsics.from_fov(200, 150, 69.0, 42.0)
+    rng = np.random.default_rng(3)
+    z = rng.uniform(0.3, 3.0, (H, W)).astype(np.float32)
+    z[rng.random((H, W)) < 0.1] = 0.0                       # holes
+    rgb = rng.integers(0, 256, (150, 200, 3)).astype(np.uint8)
+    T = np.eye(4)
+    T[0, 3] = -0.015                                          # the D435i's colour-depth baseline
+    cloud, cloud_rgb, points = coloured_cloud(z, depth_intr, T, color_intr, rgb, packed=True)
+    ref = depth_to_cloud(z, depth_intr)
+    ref_rgb = colorize_cloud(ref, T, color_intr, rgb)
+    np.testing.assert_allclose(cloud, ref, rtol=1e-6, atol=1e-7, equal_nan=True)
+    assert np.array_equal(cloud_rgb, ref_rgb)
+    assert np.array_equal(points.view(np.uint32), pack_cloud(cloud, cloud_rgb).view(np.uint32))
