@@ -8,6 +8,10 @@ then ``seen`` (images seen in training) as 8 bytes (uint64) when ``major * 10 + 
 * with batch norm: bn bias (beta), bn scale (gamma), running mean, running variance, conv weights;
 * without: conv bias, conv weights.
 
+PyTorch-YOLOv3's ``save_darknet_weights`` writes five int32 (``0, 0, 0, seen, 0``: 20 bytes)
+although version 0.0 means a 16-byte header; the readers here tell the two forms apart by the file
+size (``fit_header``): whichever header leaves exactly the values the network needs.
+
 ``write_darknet_weights`` writes version ``0, 2, 0`` with a uint64 ``seen``, the form Darknet
 itself and the other readers (PyTorch-YOLOv3, AlexeyAB's darknet, OpenCV's dnn) load.
 ``load_darknet_weights`` refuses a file that is truncated (the layer it runs out in is named),
@@ -54,6 +58,15 @@ def read_header(data):
         return WeightsHeader(major, minor, revision, int(seen), 20)
     (seen,) = struct.unpack_from("<i", data, 12)
     return WeightsHeader(major, minor, revision, int(seen), 16)
+
+
+def fit_header(header, n_bytes, n_values):
+    """``header`` with the header size that leaves exactly ``n_values`` float32 values in a file of
+    ``n_bytes`` (16 or 20: PyTorch-YOLOv3 writes 20 bytes for version 0.0); unchanged otherwise."""
+    for size in (header.header_bytes, 36 - header.header_bytes):
+        if n_bytes - size == 4 * n_values:
+            return WeightsHeader(header.major, header.minor, header.revision, header.seen, size)
+    return header
 
 
 def conv_layers(model):
@@ -109,13 +122,13 @@ def load_darknet_weights(model, path, strict=True):
     """
     with open(path, "rb") as f:
         data = f.read()
-    header = read_header(data)
+    n_expected = expected_values(model)
+    header = fit_header(read_header(data), len(data), n_expected)
     body = len(data) - header.header_bytes
     if body % 4:
         raise WeightsError("%s: %d bytes after the header is not a whole number of float32 values"
                            % (path, body))
     values = np.frombuffer(data, dtype="<f4", offset=header.header_bytes)
-    n_expected = expected_values(model)
     hint = _class_hint(model, len(values)) if len(values) != n_expected else ""
     assigned = []
     ptr = 0
@@ -149,12 +162,12 @@ def transfer_darknet_weights(model, path, source_classes=80):
     initialisation (the paper's transfer learning, section 7). Returns the WeightsHeader."""
     with open(path, "rb") as f:
         data = f.read()
-    header = read_header(data)
-    values = np.frombuffer(data, dtype="<f4", offset=header.header_bytes)
     heads = set(model.head_conv_indices())
     na = model.module_list[min(heads) + 1].na
     src_filters = na * (source_classes + 5)
     n_expected = expected_values(model, head_filters=src_filters)
+    header = fit_header(read_header(data), len(data), n_expected)
+    values = np.frombuffer(data, dtype="<f4", offset=header.header_bytes)
     if len(values) != n_expected:
         raise WeightsError("%s: %d values, a %d-class %s needs %d" % (path, len(values), source_classes,
                                                                       model.name or "network", n_expected))

@@ -63,6 +63,24 @@ def test_old_header_with_int32_seen(tiny, tmp_path):
     assert torch.equal(_out(tiny), _out(m2))
 
 
+def test_pytorchyolo_20_byte_header_of_version_0_0(tiny, tmp_path):
+    """PyTorch-YOLOv3's save_darknet_weights: np.array([0, 0, 0, seen, 0], int32), then the values."""
+    p = str(tmp_path / "t.weights")
+    dw.write_darknet_weights(tiny, p)
+    body = open(p, "rb").read()[20:]
+    theirs = str(tmp_path / "pytorchyolo.weights")
+    with open(theirs, "wb") as f:
+        f.write(struct.pack("<5i", 0, 0, 0, 4242, 0) + body)
+    m2 = build_model("yolov3-tiny")
+    h = dw.load_darknet_weights(m2, theirs)
+    assert (h.major, h.minor, h.seen, h.header_bytes) == (0, 0, 4242, 20)
+    assert torch.equal(_out(tiny), _out(m2))
+    with open(theirs, "wb") as f:          # two values short (one short reads as a 16-byte header)
+        f.write(struct.pack("<5i", 0, 0, 0, 4242, 0) + body[:-8])
+    with pytest.raises(dw.WeightsError):
+        dw.load_darknet_weights(build_model("yolov3-tiny"), theirs)
+
+
 def test_truncated_file_names_the_layer(tiny, tmp_path):
     p = str(tmp_path / "t.weights")
     dw.write_darknet_weights(tiny, p)
