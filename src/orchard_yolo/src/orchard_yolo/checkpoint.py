@@ -29,7 +29,40 @@ class CheckpointError(ValueError):
 
 
 def load_checkpoint(path):
-    """The dict of an orchard_yolo checkpoint, loaded with weights_only=True."""
+    """The dict of an orchard_yolo checkpoint, loaded with weights_only=True; a PyTorch-YOLOv3
+    state dict (``torch.save(model.state_dict())`` of its Darknet) comes back as one without a cfg."""
+    ckpt = _load_torch(path)
+    theirs = pytorchyolo_state_dict(ckpt)
+    if theirs is not None:
+        return dict(format=FORMAT, version=VERSION, state_dict=theirs, source="pytorchyolo")
+    if not isinstance(ckpt, dict) or ckpt.get("format") != FORMAT:
+        raise CheckpointError("%s: not an orchard_yolo checkpoint (no format=%r key) nor a PyTorch-YOLOv3 "
+                              "state dict" % (path, FORMAT))
+    if ckpt.get("version", 0) > VERSION:
+        raise CheckpointError("%s: checkpoint version %s is newer than this code (%d)"
+                              % (path, ckpt.get("version"), VERSION))
+    return ckpt
+
+
+# PyTorch-YOLOv3 names layer i's modules conv_i, batch_norm_i, leaky_i; orchard_yolo conv, bn, act.
+_PYTORCHYOLO_KEY = re.compile(r"^module_list\.(\d+)\.(conv|batch_norm)_\1\.(.+)$")
+
+
+def pytorchyolo_state_dict(obj):
+    """``obj`` with PyTorch-YOLOv3's parameter names as orchard_yolo's, or None when it is not one."""
+    if not isinstance(obj, dict) or not obj or not all(isinstance(v, torch.Tensor) for v in obj.values()):
+        return None
+    out = {}
+    for key, value in obj.items():
+        m = _PYTORCHYOLO_KEY.match(key)
+        if m is None:
+            return None
+        out["module_list.%s.%s.%s" % (m.group(1), "conv" if m.group(2) == "conv" else "bn", m.group(3))] = value
+    return out
+
+
+def _load_torch(path):
+    """torch.load(path, weights_only=True) with the refusals named."""
     if not os.path.exists(path):
         raise CheckpointError("%s: no such file" % path)
     if not zipfile.is_zipfile(path):
@@ -43,11 +76,6 @@ def load_checkpoint(path):
                               % (path, " (%s)" % found.group(1) if found else ""))
     except Exception as exc:  # zip / EOF errors of a damaged file
         raise CheckpointError("%s: not a readable checkpoint (%s: %s)" % (path, type(exc).__name__, exc))
-    if not isinstance(ckpt, dict) or ckpt.get("format") != FORMAT:
-        raise CheckpointError("%s: not an orchard_yolo checkpoint (no format=%r key)" % (path, FORMAT))
-    if ckpt.get("version", 0) > VERSION:
-        raise CheckpointError("%s: checkpoint version %s is newer than this code (%d)"
-                              % (path, ckpt.get("version"), VERSION))
     return ckpt
 
 
@@ -113,7 +141,8 @@ def model_from_checkpoint(ckpt, cfg=None, path="checkpoint"):
     elif ckpt.get("cfg"):
         model = build_model_from_text(ckpt["cfg"], name=ckpt.get("name"))
     else:
-        raise CheckpointError("%s holds no cfg: give the model name or cfg path" % path)
+        raise CheckpointError("%s holds no cfg (a PyTorch-YOLOv3 state dict never does): give the model name "
+                              "or cfg path" % path)
     state = unpack_state_dict(ckpt["state_dict"])
     own = model.state_dict()
     missing = [k for k in own if k not in state]

@@ -81,6 +81,23 @@ def test_pytorchyolo_20_byte_header_of_version_0_0(tiny, tmp_path):
         dw.load_darknet_weights(build_model("yolov3-tiny"), theirs)
 
 
+def test_pytorchyolo_state_dict_loads_with_its_cfg(tiny, tmp_path):
+    """torch.save(model.state_dict()) of PyTorch-YOLOv3's Darknet: layer i's modules conv_i, batch_norm_i."""
+    import re
+    theirs = {re.sub(r"^module_list\.(\d+)\.(conv|bn)\.",
+                     lambda m: "module_list.%s.%s_%s." % (m.group(1), "conv" if m.group(2) == "conv" else "batch_norm",
+                                                          m.group(1)), k): v
+              for k, v in tiny.state_dict().items()}
+    assert any(".batch_norm_0." in k for k in theirs)
+    p = str(tmp_path / "yolov3-tiny.pth")
+    torch.save(theirs, p)
+    assert torch.equal(_out(tiny), _out(load_model("yolov3-tiny", p)))
+    with pytest.raises(ck.CheckpointError, match="holds no cfg"):
+        load_model(None, p)
+    with pytest.raises(ck.CheckpointError, match="does not fit"):
+        load_model("yolov3", p)
+
+
 def test_truncated_file_names_the_layer(tiny, tmp_path):
     p = str(tmp_path / "t.weights")
     dw.write_darknet_weights(tiny, p)
