@@ -13,23 +13,22 @@ set(PACKAGE_DEPENDENCIES geometry_msgs nav_msgs orchard_msgs roscpp)
 find_package(catkin REQUIRED COMPONENTS ${PACKAGE_DEPENDENCIES})
 find_package(octomap REQUIRED)
 find_package(ompl REQUIRED)
-find_package(dynamicEDT3D REQUIRED)
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES orchard_planner_core orchard_planner_ros
   CATKIN_DEPENDS ${PACKAGE_DEPENDENCIES}
-  DEPENDS DYNAMICEDT3D OCTOMAP OMPL)
+  DEPENDS OCTOMAP OMPL)
 
 include_directories(include ${catkin_INCLUDE_DIRS})
-include_directories(SYSTEM ${OCTOMAP_INCLUDE_DIRS} ${OMPL_INCLUDE_DIRS} ${DYNAMICEDT3D_INCLUDE_DIRS})
+include_directories(SYSTEM ${OCTOMAP_INCLUDE_DIRS} ${OMPL_INCLUDE_DIRS})
 
 # ROS-free core: config, distance map, OMPL planner, tour ordering, map (de)serialisation,
 # synthetic maps.
 add_library(orchard_planner_core
-  src/distance_map.cpp src/map_io.cpp src/planner.cpp src/planner_config.cpp src/synthetic_map.cpp
+  src/clearance_grid.cpp src/distance_map.cpp src/map_io.cpp src/planner.cpp src/planner_config.cpp src/synthetic_map.cpp
   src/tour.cpp)
-target_link_libraries(orchard_planner_core ${OMPL_LIBRARIES} ${DYNAMICEDT3D_LIBRARIES} ${OCTOMAP_LIBRARIES})
+target_link_libraries(orchard_planner_core ${OMPL_LIBRARIES} ${OCTOMAP_LIBRARIES})
 
 # ROS layer: the PlannerNode class (message and parameter conversion).
 add_library(orchard_planner_ros src/ros/planner_node.cpp)

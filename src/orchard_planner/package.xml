@@ -17,7 +17,6 @@
   <depend>roscpp</depend>
   <depend>octomap</depend>
   <depend>ompl</depend>
-  <depend>dynamic_edt_3d</depend>
 
   <test_depend>gtest</test_depend>
   <test_depend>rostest</test_depend>

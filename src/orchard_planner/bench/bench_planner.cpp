@@ -23,10 +23,14 @@
 #include <string>
 #include <vector>
 
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/SimpleSetup.h>
+#include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
 
 #include "orchard_planner/planner.h"
+#include "orchard_planner/reference_path.h"
 #include "orchard_planner/synthetic_map.h"
 #include "orchard_planner/tour.h"
 
@@ -79,181 +83,6 @@ double mean(const std::vector<double>& v)
     s += x;
   return s / v.size();
 }
-
-/// Reference path length: A* over a grid of valid states (26-connected), then shortcut with the
-/// planner's own dense check. Returns NaN when no grid path exists.
-class Reference
-{
-public:
-  Reference(const Planner& planner, double cell) : planner_(planner), cell_(cell)
-  {
-    const Box3& b = planner.bounds();
-    origin_ = b.min;
-    n_[0] = static_cast<int>(std::floor((b.max.x - b.min.x) / cell)) + 1;
-    n_[1] = static_cast<int>(std::floor((b.max.y - b.min.y) / cell)) + 1;
-    n_[2] = static_cast<int>(std::floor((b.max.z - b.min.z) / cell)) + 1;
-    valid_.assign(static_cast<std::size_t>(n_[0]) * n_[1] * n_[2], -1);
-  }
-
-  double length(const Vec3& a, const Vec3& b)
-  {
-    if (segmentOk(a, b))
-      return dist(a, b);
-    const long s = nearestValid(a), g = nearestValid(b);
-    if (s < 0 || g < 0)
-      return std::nan("");
-    std::vector<Vec3> path;
-    if (!astar(s, g, &path))
-      return std::nan("");
-    path.front() = a;
-    path.back() = b;
-    if (!segmentOk(a, centre(s)) || !segmentOk(centre(g), b))
-    {
-      path.insert(path.begin() + 1, centre(s));
-      path.insert(path.end() - 1, centre(g));
-    }
-    // Shortcut: from each kept vertex, the farthest vertex reachable in a straight line.
-    std::vector<Vec3> kept = { path.front() };
-    std::size_t i = 0;
-    while (i + 1 < path.size())
-    {
-      std::size_t j = i + 1;
-      for (std::size_t k = path.size() - 1; k > i + 1; --k)
-        if (segmentOk(path[i], path[k]))
-        {
-          j = k;
-          break;
-        }
-      kept.push_back(path[j]);
-      i = j;
-    }
-    double len = 0.0;
-    for (std::size_t k = 1; k < kept.size(); ++k)
-      len += dist(kept[k - 1], kept[k]);
-    return len;
-  }
-
-private:
-  bool segmentOk(const Vec3& a, const Vec3& b) const
-  {
-    return planner_.checkPath({ Pose{ a.x, a.y, a.z, 0.0 }, Pose{ b.x, b.y, b.z, 0.0 } }, nullptr);
-  }
-  long index(int i, int j, int k) const { return (static_cast<long>(k) * n_[1] + j) * n_[0] + i; }
-  Vec3 centre(long id) const
-  {
-    const int i = static_cast<int>(id % n_[0]), j = static_cast<int>((id / n_[0]) % n_[1]),
-              k = static_cast<int>(id / (static_cast<long>(n_[0]) * n_[1]));
-    return Vec3{ origin_.x + i * cell_, origin_.y + j * cell_, origin_.z + k * cell_ };
-  }
-  bool valid(long id)
-  {
-    signed char& v = valid_[static_cast<std::size_t>(id)];
-    if (v < 0)
-      v = planner_.isValid(centre(id)) ? 1 : 0;
-    return v == 1;
-  }
-  long nearestValid(const Vec3& p)
-  {
-    const int i0 = static_cast<int>(std::lround((p.x - origin_.x) / cell_));
-    const int j0 = static_cast<int>(std::lround((p.y - origin_.y) / cell_));
-    const int k0 = static_cast<int>(std::lround((p.z - origin_.z) / cell_));
-    long best = -1;
-    double best_d = 1e9;
-    for (int di = -2; di <= 2; ++di)
-      for (int dj = -2; dj <= 2; ++dj)
-        for (int dk = -2; dk <= 2; ++dk)
-        {
-          const int i = i0 + di, j = j0 + dj, k = k0 + dk;
-          if (i < 0 || j < 0 || k < 0 || i >= n_[0] || j >= n_[1] || k >= n_[2])
-            continue;
-          const long id = index(i, j, k);
-          if (!valid(id))
-            continue;
-          const double d = dist(centre(id), p);
-          if (d < best_d)
-            best_d = d, best = id;
-        }
-    return best;
-  }
-  bool astar(long s, long g, std::vector<Vec3>* out)
-  {
-    // Dense arrays, reset through the list of touched cells after each search.
-    if (cost_.empty())
-    {
-      cost_.assign(valid_.size(), std::numeric_limits<float>::infinity());
-      parent_.assign(valid_.size(), -1);
-    }
-    struct Reset
-    {
-      std::vector<float>& cost;
-      std::vector<long>& touched;
-      ~Reset()
-      {
-        for (long v : touched)
-          cost[static_cast<std::size_t>(v)] = std::numeric_limits<float>::infinity();
-        touched.clear();
-      }
-    } reset{ cost_, touched_ };
-    typedef std::pair<float, long> Item;
-    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
-    const Vec3 goal = centre(g);
-    cost_[s] = 0.0f;
-    touched_.push_back(s);
-    open.push(Item(static_cast<float>(dist(centre(s), goal)), s));
-    while (!open.empty())
-    {
-      const Item top = open.top();
-      open.pop();
-      const long u = top.second;
-      const float cu = cost_[u];
-      if (top.first > cu + static_cast<float>(dist(centre(u), goal)) + 1e-4f)
-        continue;  // stale
-      if (u == g)
-      {
-        for (long v = g;; v = parent_[v])
-        {
-          out->push_back(centre(v));
-          if (v == s)
-            break;
-        }
-        std::reverse(out->begin(), out->end());
-        return true;
-      }
-      const int i = static_cast<int>(u % n_[0]), j = static_cast<int>((u / n_[0]) % n_[1]),
-                k = static_cast<int>(u / (static_cast<long>(n_[0]) * n_[1]));
-      for (int di = -1; di <= 1; ++di)
-        for (int dj = -1; dj <= 1; ++dj)
-          for (int dk = -1; dk <= 1; ++dk)
-          {
-            if (!di && !dj && !dk)
-              continue;
-            const int a = i + di, b = j + dj, c = k + dk;
-            if (a < 0 || b < 0 || c < 0 || a >= n_[0] || b >= n_[1] || c >= n_[2])
-              continue;
-            const long v = index(a, b, c);
-            if (!valid(v))
-              continue;
-            const float cv = cu + static_cast<float>(cell_ * std::sqrt(static_cast<double>(di * di + dj * dj + dk * dk)));
-            if (cost_[v] <= cv)
-              continue;
-            if (std::isinf(cost_[v]))
-              touched_.push_back(v);
-            cost_[v] = cv;
-            parent_[v] = u;
-            open.push(Item(cv + static_cast<float>(dist(centre(v), goal)), v));
-          }
-    }
-    return false;
-  }
-
-  const Planner& planner_;
-  double cell_;
-  Vec3 origin_;
-  int n_[3];
-  std::vector<signed char> valid_;
-  std::vector<float> cost_;
-  std::vector<long> parent_, touched_;
-};
 
 struct Stats
 {
@@ -330,7 +159,7 @@ void randomQueries(World& w, int n, double time_limit)
     if (dist(pos(a), pos(c)) > 3.0 && !planner.checkPath({ a, c }, nullptr))
       queries.emplace_back(a, c);
   }
-  Reference reference(planner, 0.1);
+  ReferencePath reference(planner, 0.1);
   std::vector<double> ref;
   for (const auto& q : queries)
     ref.push_back(reference.length(pos(q.first), pos(q.second)));
@@ -374,6 +203,149 @@ void randomQueries(World& w, int n, double time_limit)
   planner.setConfig(config);
 }
 
+/// Plain OMPL, the way a first try looks: RRTConnect through SimpleSetup with the planner's
+/// state validity (discrete motion checks at the planner's step), one run, simplifySolution().
+PlanResult plainRrtConnect(const Planner& planner, const Pose& a, const Pose& b, double time_limit)
+{
+  namespace ob = ompl::base;
+  namespace og = ompl::geometric;
+  const Clock::time_point t0 = Clock::now();
+  auto space = std::make_shared<ob::RealVectorStateSpace>(3);
+  ob::RealVectorBounds bounds(3);
+  const Box3& box = planner.bounds();
+  bounds.setLow(0, box.min.x), bounds.setHigh(0, box.max.x);
+  bounds.setLow(1, box.min.y), bounds.setHigh(1, box.max.y);
+  bounds.setLow(2, box.min.z), bounds.setHigh(2, box.max.z);
+  space->setBounds(bounds);
+  og::SimpleSetup setup(space);
+  setup.setStateValidityChecker([&](const ob::State* s) {
+    const double* v = s->as<ob::RealVectorStateSpace::StateType>()->values;
+    return planner.isValid(Vec3{ v[0], v[1], v[2] });
+  });
+  setup.getSpaceInformation()->setStateValidityCheckingResolution(planner.checkStep() / space->getMaximumExtent());
+  setup.setPlanner(std::make_shared<og::RRTConnect>(setup.getSpaceInformation()));
+  ob::ScopedState<ob::RealVectorStateSpace> s(space), g(space);
+  s[0] = a.x, s[1] = a.y, s[2] = a.z;
+  g[0] = b.x, g[1] = b.y, g[2] = b.z;
+  setup.setStartAndGoalStates(s, g);
+  PlanResult r;
+  r.planner = "plain RRTConnect";
+  if (setup.solve(time_limit) != ob::PlannerStatus::EXACT_SOLUTION)
+  {
+    r.status = PlanStatus::NO_SOLUTION_IN_TIME;
+    r.planning_time = since(t0);
+    return r;
+  }
+  setup.simplifySolution();
+  const og::PathGeometric& path = setup.getSolutionPath();
+  std::vector<Vec3> v;
+  for (std::size_t i = 0; i < path.getStateCount(); ++i)
+  {
+    const double* x = path.getState(i)->as<ob::RealVectorStateSpace::StateType>()->values;
+    v.push_back(Vec3{ x[0], x[1], x[2] });
+  }
+  r.planning_time = since(t0);
+  r.path = interpolatePath(v, planner.config().interpolation_step, a.yaw, b.yaw);
+  r.length = pathLength(r.path);
+  // Discrete checks can miss a graze between samples: the same dense re-check as the planner's.
+  r.status = planner.checkPath(r.path, nullptr) ? PlanStatus::SUCCESS : PlanStatus::PATH_INVALID;
+  return r;
+}
+
+/// Lane changes: pairs of data-collection waypoints in different lanes whose straight line is
+/// blocked (the hops of a tour that need a planner), `n` of them drawn at random. Methods: the
+/// default pipeline (clearance grid), the previous default (grid_cell 0: RRTConnect x attempts,
+/// simplified, pulled taut), plain OMPL RRTConnect + simplifySolution, BIT* for 1 s; length
+/// ratios against the shortest path any of them (or the A* reference) found for that pair.
+void laneChanges(World& w, int n)
+{
+  Planner& planner = *w.planner;
+  const std::vector<TourWaypoint>& wp = w.orchard.collection;
+  std::vector<std::pair<Pose, Pose>> pairs;
+  for (std::size_t i = 0; i < wp.size(); ++i)
+    for (std::size_t j = 0; j < wp.size(); ++j)
+      if (std::abs(wp[i].lane - wp[j].lane) == 2 && !planner.checkPath({ wp[i].pose, wp[j].pose }, nullptr))
+        pairs.emplace_back(wp[i].pose, wp[j].pose);
+  std::mt19937 rng(11);
+  std::shuffle(pairs.begin(), pairs.end(), rng);
+  if (static_cast<int>(pairs.size()) > n)
+    pairs.resize(static_cast<std::size_t>(n));
+  ReferencePath reference(planner, 0.1);
+  const PlannerConfig base = planner.config();
+  struct Method
+  {
+    std::string name;
+    std::function<PlanResult(const Pose&, const Pose&)> plan;
+    std::vector<PlanResult> results;
+  };
+  PlannerConfig previous = base;
+  previous.grid_cell = 0.0;
+  Planner old_planner(previous);
+  old_planner.setMap(*w.orchard.tree);
+  PlanOptions bit;
+  bit.planner = "BITstar";
+  bit.time_limit = 1.0;
+  std::vector<Method> methods = {
+    { "grid (default)", [&](const Pose& a, const Pose& b) { return planner.plan(a, b); }, {} },
+    { "previous", [&](const Pose& a, const Pose& b) { return old_planner.plan(a, b); }, {} },
+    { "plain RRTConnect", [&](const Pose& a, const Pose& b) { return plainRrtConnect(planner, a, b, 1.0); }, {} },
+    { "BITstar 1 s", [&](const Pose& a, const Pose& b) { return planner.plan(a, b, bit); }, {} },
+  };
+  std::vector<double> cpu(methods.size(), 0.0);
+  std::vector<double> best(pairs.size());
+  for (std::size_t q = 0; q < pairs.size(); ++q)
+  {
+    best[q] = reference.length(pos(pairs[q].first), pos(pairs[q].second));
+    for (std::size_t m = 0; m < methods.size(); ++m)
+    {
+      const double c0 = cpuSeconds();
+      methods[m].results.push_back(methods[m].plan(pairs[q].first, pairs[q].second));
+      cpu[m] += cpuSeconds() - c0;
+      const PlanResult& r = methods[m].results.back();
+      if (r.ok() && !(r.length >= best[q]))
+        best[q] = r.length;
+    }
+  }
+  std::printf("\n[bench_planner] %s: %zu lane changes (waypoints one lane apart, straight line blocked); length "
+              "/ best = / the shortest path any method (or the 0.1 m A* reference) found for the pair\n",
+              w.name.c_str(), pairs.size());
+  std::printf("  %-18s %8s %9s %9s %9s %9s %10s %10s %10s\n", "method", "success", "median_ms", "p95_ms", "cpu_ms",
+              "length_m", "/best", "max /best", "time/grid");
+  double base_median = 0.0;
+  for (std::size_t m = 0; m < methods.size(); ++m)
+  {
+    std::vector<double> time, ratio, length;
+    int ok = 0;
+    for (std::size_t q = 0; q < pairs.size(); ++q)
+    {
+      const PlanResult& r = methods[m].results[q];
+      time.push_back(r.planning_time);
+      if (!r.ok())
+        continue;
+      ++ok;
+      length.push_back(r.length);
+      ratio.push_back(r.length / best[q]);
+      if (getenv("BENCH_DEBUG") && r.length / best[q] > 1.04)
+        std::printf("    %s pair %zu: (%.2f %.2f %.2f) -> (%.2f %.2f %.2f) %.2f m vs %.2f m, %s\n", methods[m].name.c_str(), q,
+                    pairs[q].first.x, pairs[q].first.y, pairs[q].first.z, pairs[q].second.x, pairs[q].second.y,
+                    pairs[q].second.z, r.length, best[q], r.planner.c_str());
+    }
+    const double median = percentile(time, 0.5);
+    if (m == 0)
+      base_median = median;
+    std::printf("  %-18s %7.0f%% %9.2f %9.2f %9.2f %9.2f %10.3f %10.3f %10.1f\n", methods[m].name.c_str(),
+                100.0 * ok / std::max<std::size_t>(1, pairs.size()), median * 1e3, percentile(time, 0.95) * 1e3,
+                cpu[m] / std::max<std::size_t>(1, pairs.size()) * 1e3, mean(length), mean(ratio),
+                ratio.empty() ? std::nan("") : *std::max_element(ratio.begin(), ratio.end()), median / base_median);
+  }
+  std::size_t from_grid = 0;
+  for (const PlanResult& r : methods[0].results)
+    from_grid += r.planner == "grid";
+  std::printf("  default pipeline: %zu/%zu from the grid (%.2f M free cells of %.2f M at %.2f m)\n", from_grid,
+              pairs.size(), planner.clearanceGrid().freeCells() / 1e6, planner.clearanceGrid().cells() / 1e6,
+              planner.clearanceGrid().cell());
+}
+
 void tours(World& w)
 {
   Planner& planner = *w.planner;
@@ -390,7 +362,7 @@ void tours(World& w)
               w.name.c_str(), waypoints.size(), straightTourLength(waypoints, pos(home), order_snake, false),
               straightTourLength(waypoints, pos(home), order_tsp, false));
 
-  Reference reference(planner, 0.1);
+  ReferencePath reference(planner, 0.1);
   std::vector<double> seg_ref;  // reference per segment of the snake order from home
   {
     Pose here = home;
@@ -453,17 +425,19 @@ void tours(World& w)
 int main(int argc, char** argv)
 {
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // progress shows when piped
-  bool quick = false;
+  bool quick = false, lanes_only = false;
   PlannerConfig config;  // the node's defaults (config/planner.yaml)
   for (int i = 1; i < argc; ++i)
   {
     if (std::strcmp(argv[i], "--quick") == 0)
       quick = true;
+    else if (std::strcmp(argv[i], "--lanes") == 0)
+      lanes_only = true;
     else if (std::strcmp(argv[i], "--attempts") == 0 && i + 1 < argc)
       config.attempts = std::atoi(argv[++i]);
     else
     {
-      std::printf("usage: bench_planner [--quick] [--attempts N]\n");
+      std::printf("usage: bench_planner [--quick] [--lanes] [--attempts N]\n");
       return 2;
     }
   }
@@ -474,8 +448,12 @@ int main(int argc, char** argv)
 
   OrchardSpec small;  // the default world of DESIGN.md / sim.launch: 3 rows x 5 trees, 4 m x 1.5 m
   World world = makeWorld("default", small, config);
-  randomQueries(world, quick ? 6 : 20, 0.5);
-  tours(world);
+  laneChanges(world, quick ? 30 : 30);
+  if (!lanes_only)
+  {
+    randomQueries(world, quick ? 6 : 20, 0.5);
+    tours(world);
+  }
 
   if (!quick)
   {
@@ -484,8 +462,12 @@ int main(int argc, char** argv)
     large.trees_per_row = 30;
     large.seed = 2;
     World big = makeWorld("large", large, config);
-    randomQueries(big, 20, 0.5);
-    tours(big);
+    laneChanges(big, 20);
+    if (!lanes_only)
+    {
+      randomQueries(big, 20, 0.5);
+      tours(big);
+    }
   }
   std::printf("\n[bench_planner] done in %.0f s\n", since(t0));
   return 0;

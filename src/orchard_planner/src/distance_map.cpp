@@ -6,20 +6,8 @@
 #include <limits>
 #include <sstream>
 
-#include <dynamicEDT3D/dynamicEDTOctomap.h>
-
 namespace orchard_planner
 {
-struct DistanceMap::Impl
-{
-  Impl(float max_distance, octomap::OcTree* tree, const octomap::point3d& min, const octomap::point3d& max,
-       bool unknown_as_occupied)
-    : edt(max_distance, tree, min, max, unknown_as_occupied)
-  {
-  }
-  DynamicEDTOctomap edt;
-};
-
 DistanceMap::DistanceMap() = default;
 DistanceMap::~DistanceMap() = default;
 
@@ -73,6 +61,71 @@ std::size_t cellsFor(const Box3& box, double res)
   const double n = nx * ny * nz;
   return n > 4e18 ? std::numeric_limits<std::size_t>::max() : static_cast<std::size_t>(n);
 }
+
+/// Squared distance transform of one line (Felzenszwalb & Huttenlocher's lower envelope of
+/// parabolas): f[q] <- min_p (q - p)^2 + f[p], values >= inf ignored and the result capped at inf.
+/// v, a (apex position and value) are scratch of n entries, z of n + 1.
+void envelope(float* f, int n, float inf, int* v, float* a, float* z)
+{
+  int k = -1;
+  for (int q = 0; q < n; ++q)
+  {
+    if (f[q] >= inf)
+      continue;
+    const float fq = f[q] + static_cast<float>(q) * q;
+    float s = -std::numeric_limits<float>::infinity();
+    while (k >= 0)
+    {
+      const int p = v[k];
+      s = (fq - (a[k] + static_cast<float>(p) * p)) / (2.0f * static_cast<float>(q - p));
+      if (s > z[k])
+        break;
+      --k;
+    }
+    if (k < 0)
+      s = -std::numeric_limits<float>::infinity();
+    ++k;
+    v[k] = q;
+    a[k] = f[q];
+    z[k] = s;
+    z[k + 1] = std::numeric_limits<float>::infinity();
+  }
+  if (k < 0)
+    return;  // no obstacle within reach on this line
+  k = 0;
+  for (int q = 0; q < n; ++q)
+  {
+    while (z[k + 1] < static_cast<float>(q))
+      ++k;
+    const float d = static_cast<float>(q - v[k]) * static_cast<float>(q - v[k]) + a[k];
+    f[q] = std::min(d, inf);
+  }
+}
+
+/// envelope() on every line along one axis of an nx-wide grid: `outer` groups of lines
+/// (outer_stride apart), nx lines per group, consecutive elements `stride` apart. Lines are
+/// gathered 16 at a time so that every read and write touches whole cache lines.
+void envelopePass(float* f, int n, std::size_t stride, int nx, int outer, std::size_t outer_stride, float inf)
+{
+  constexpr int kBatch = 16;
+  std::vector<float> lines(static_cast<std::size_t>(kBatch) * n), z(static_cast<std::size_t>(n) + 1),
+      a(static_cast<std::size_t>(n));
+  std::vector<int> v(static_cast<std::size_t>(n));
+  for (int o = 0; o < outer; ++o)
+    for (int x0 = 0; x0 < nx; x0 += kBatch)
+    {
+      const int batch = std::min(kBatch, nx - x0);
+      float* base = f + o * outer_stride + x0;
+      for (int q = 0; q < n; ++q)
+        for (int b = 0; b < batch; ++b)
+          lines[static_cast<std::size_t>(b) * n + q] = base[q * stride + b];
+      for (int b = 0; b < batch; ++b)
+        envelope(&lines[static_cast<std::size_t>(b) * n], n, inf, v.data(), a.data(), z.data());
+      for (int q = 0; q < n; ++q)
+        for (int b = 0; b < batch; ++b)
+          base[q * stride + b] = lines[static_cast<std::size_t>(b) * n + q];
+    }
+}
 }  // namespace
 
 std::unique_ptr<octomap::OcTree> coarsenTree(const octomap::OcTree& tree, int levels, bool unknown_as_occupied)
@@ -122,19 +175,17 @@ std::unique_ptr<octomap::OcTree> coarsenTree(const octomap::OcTree& tree, int le
 std::string DistanceMap::build(const octomap::OcTree& tree, const Box3& query_box, const DistanceMapOptions& options)
 {
   const auto t0 = std::chrono::steady_clock::now();
-  edt_.reset();
-  tree_.reset();
+  reused_ = false;
   if (!(options.radius >= 0.0) || !std::isfinite(options.radius))
-    return "distance map radius must be finite and >= 0";
+    return clear("distance map radius must be finite and >= 0");
   if (!(query_box.max.x > query_box.min.x && query_box.max.y > query_box.min.y && query_box.max.z > query_box.min.z))
-    return "empty planning volume";
+    return clear("empty planning volume");
   if (tree.size() == 0)
-    return "the map is empty";
-  map_resolution_ = tree.getResolution();
+    return clear("the map is empty");
 
   // Smallest coarsening whose box fits in max_cells.
   int levels = 0;
-  double res = map_resolution_;
+  double res = tree.getResolution();
   Box3 box;
   for (;; ++levels, res *= 2.0)
   {
@@ -149,50 +200,148 @@ std::string DistanceMap::build(const octomap::OcTree& tree, const Box3& query_bo
       std::ostringstream s;
       s << "the planning volume needs more than " << options.max_cells
         << " distance map cells even at 256x the voxel size";
-      return s.str();
+      return clear(s.str());
     }
   }
-  tree_ = coarsenTree(tree, levels, options.unknown_as_occupied);
+  std::unique_ptr<octomap::OcTree> coarse;
+  if (levels > 0)
+    coarse = coarsenTree(tree, levels, options.unknown_as_occupied);
+  const octomap::OcTree& source = coarse ? *coarse : tree;
+  octomap::OcTreeKey key_min, key_max;
+  if (!source.coordToKeyChecked(box.min.x, box.min.y, box.min.z, key_min) ||
+      !source.coordToKeyChecked(box.max.x, box.max.y, box.max.z, key_max))
+    return clear("the planning volume is outside the octree's coordinate range");
+
+  const double max_distance = options.radius + 3.0 * source.getResolution();
+  const int size[3] = { key_max[0] - key_min[0] + 1, key_max[1] - key_min[1] + 1, key_max[2] - key_min[2] + 1 };
+  double origin[3];
+  for (int a = 0; a < 3; ++a)
+    origin[a] = source.keyToCoord(key_min[a]) - 0.5 * source.getResolution();
+  const bool same_geometry = ready() && levels == coarsening_ && source.getResolution() == resolution_ &&
+                             max_distance == max_distance_ && std::equal(size, size + 3, size_) &&
+                             std::equal(origin, origin + 3, origin_) &&
+                             options.unknown_as_occupied == unknown_as_occupied_;
+  map_resolution_ = tree.getResolution();
   coarsening_ = levels;
-  resolution_ = tree_->getResolution();
+  resolution_ = source.getResolution();
   half_diagonal_ = 0.5 * std::sqrt(3.0) * resolution_;
-  max_distance_ = options.radius + 3.0 * resolution_;
+  max_distance_ = max_distance;
+  unknown_as_occupied_ = options.unknown_as_occupied;
+  std::copy(size, size + 3, size_);
+  std::copy(origin, origin + 3, origin_);
   box_ = box;
   query_box_ = query_box;
-  const octomap::point3d min(static_cast<float>(box.min.x), static_cast<float>(box.min.y),
-                             static_cast<float>(box.min.z));
-  const octomap::point3d max(static_cast<float>(box.max.x), static_cast<float>(box.max.y),
-                             static_cast<float>(box.max.z));
-  if (!tree_->coordToKeyChecked(min, key_min_) || !tree_->coordToKeyChecked(max, key_max_))
+
+  std::vector<std::uint64_t> bits;
+  rasterise(source, options.unknown_as_occupied, &bits);
+  if (same_geometry && bits == obstacles_)
+    reused_ = true;  // the same obstacles: the distance transform stands
+  else
   {
-    tree_.reset();
-    return "the planning volume is outside the octree's coordinate range";
+    obstacles_.swap(bits);
+    transform();
+    ++revision_;
   }
-  cells_ = static_cast<std::size_t>(key_max_[0] - key_min_[0] + 1) * (key_max_[1] - key_min_[1] + 1) *
-           (key_max_[2] - key_min_[2] + 1);
-  edt_.reset(new Impl(static_cast<float>(max_distance_), tree_.get(), min, max, options.unknown_as_occupied));
-  edt_->edt.update(true);
   build_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return "";
 }
 
+std::string DistanceMap::clear(const std::string& why)
+{
+  distance_.clear();
+  obstacles_.clear();
+  ++revision_;
+  return why;
+}
+
+void DistanceMap::rasterise(const octomap::OcTree& tree, bool unknown_as_occupied, std::vector<std::uint64_t>* bits) const
+{
+  const std::size_t cells = static_cast<std::size_t>(size_[0]) * size_[1] * size_[2];
+  // With unknown_as_occupied every cell starts as an obstacle and the known free leaves clear it.
+  bits->assign((cells + 63) / 64, unknown_as_occupied ? ~std::uint64_t(0) : 0);
+  const octomap::OcTreeKey key_min = tree.coordToKey(origin_[0] + 0.5 * resolution_, origin_[1] + 0.5 * resolution_,
+                                                     origin_[2] + 0.5 * resolution_);
+  const unsigned depth = tree.getTreeDepth();
+  const octomap::point3d bbx_min(static_cast<float>(box_.min.x), static_cast<float>(box_.min.y),
+                                 static_cast<float>(box_.min.z));
+  const octomap::point3d bbx_max(static_cast<float>(box_.max.x), static_cast<float>(box_.max.y),
+                                 static_cast<float>(box_.max.z));
+  for (auto it = tree.begin_leafs_bbx(bbx_min, bbx_max), end = tree.end_leafs_bbx(); it != end; ++it)
+  {
+    const bool occupied = tree.isNodeOccupied(*it);
+    if (occupied == unknown_as_occupied)
+      continue;  // nothing to change: obstacle on an empty start, or obstacle on an all-obstacle start
+    const int n = 1 << (depth - it.getDepth());
+    const octomap::OcTreeKey key = it.getIndexKey();
+    int lo[3], hi[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      lo[a] = std::max(0, static_cast<int>(key[a]) - static_cast<int>(key_min[a]));
+      hi[a] = std::min(size_[a], static_cast<int>(key[a]) - static_cast<int>(key_min[a]) + n);
+    }
+    for (int k = lo[2]; k < hi[2]; ++k)
+      for (int j = lo[1]; j < hi[1]; ++j)
+        for (int i = lo[0]; i < hi[0]; ++i)
+        {
+          const std::size_t c = index(i, j, k);
+          if (occupied)
+            (*bits)[c >> 6] |= std::uint64_t(1) << (c & 63);
+          else
+            (*bits)[c >> 6] &= ~(std::uint64_t(1) << (c & 63));
+        }
+  }
+  if (unknown_as_occupied && cells % 64 != 0)
+    bits->back() &= (std::uint64_t(1) << (cells % 64)) - 1;  // keep the padding bits equal between builds
+}
+
+void DistanceMap::transform()
+{
+  const int nx = size_[0], ny = size_[1], nz = size_[2];
+  const int cap = static_cast<int>(std::ceil(max_distance_ / resolution_)) + 1;  // cells
+  const float inf = static_cast<float>(cap) * cap;
+  distance_.assign(static_cast<std::size_t>(nx) * ny * nz, inf);
+  // x: the distance to the nearest obstacle in the row (two sweeps), squared.
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j)
+    {
+      float* row = &distance_[index(0, j, k)];
+      const std::size_t first = index(0, j, k);
+      int gap = cap;
+      for (int i = 0; i < nx; ++i)
+      {
+        gap = isObstacle(first + i) ? 0 : std::min(gap + 1, cap);
+        row[i] = static_cast<float>(gap) * gap;
+      }
+      gap = cap;
+      for (int i = nx - 1; i >= 0; --i)
+      {
+        gap = isObstacle(first + i) ? 0 : std::min(gap + 1, cap);
+        row[i] = std::min(row[i], static_cast<float>(gap) * gap);
+      }
+    }
+  // y, then z: lower envelopes of parabolas.
+  envelopePass(distance_.data(), ny, nx, nx, nz, static_cast<std::size_t>(nx) * ny, inf);
+  envelopePass(distance_.data(), nz, static_cast<std::size_t>(nx) * ny, nx, ny, nx, inf);
+  const float res = static_cast<float>(resolution_), max_distance = static_cast<float>(max_distance_);
+  for (float& d : distance_)
+    d = std::min(std::sqrt(d) * res, max_distance);
+}
+
 double DistanceMap::clearance(const Vec3& p) const
 {
-  if (!edt_ || !box_.contains(p))
+  if (!ready() || !box_.contains(p))
     return -std::numeric_limits<double>::infinity();
-  const octomap::OcTreeKey key = tree_->coordToKey(p.x, p.y, p.z);
-  if (key[0] < key_min_[0] || key[1] < key_min_[1] || key[2] < key_min_[2] || key[0] > key_max_[0] ||
-      key[1] > key_max_[1] || key[2] > key_max_[2])
+  const int i = cellOf(p.x, 0), j = cellOf(p.y, 1), k = cellOf(p.z, 2);
+  if (i < 0 || j < 0 || k < 0 || i >= size_[0] || j >= size_[1] || k >= size_[2])
     return -std::numeric_limits<double>::infinity();
-  const double d = edt_->edt.getDistance_unsafe(key);
-  const octomap::point3d c = tree_->keyToCoord(key);
-  const double ex = p.x - c.x(), ey = p.y - c.y(), ez = p.z - c.z();
+  const double d = distance_[index(i, j, k)];
+  const double ex = p.x - cellCentre(i, 0), ey = p.y - cellCentre(j, 1), ez = p.z - cellCentre(k, 2);
   return d - std::sqrt(ex * ex + ey * ey + ez * ez) - half_diagonal_;
 }
 
 bool DistanceMap::isFree(const Vec3& p, double r) const
 {
-  if (!edt_ || !query_box_.contains(p))
+  if (!ready() || !query_box_.contains(p))
     return false;
   if (clearance(p) > r)
     return true;
@@ -201,7 +350,7 @@ bool DistanceMap::isFree(const Vec3& p, double r) const
 
 double DistanceMap::distanceWithin(const Vec3& p, double reach) const
 {
-  if (!edt_ || !query_box_.contains(p))
+  if (!ready() || !query_box_.contains(p))
     return -std::numeric_limits<double>::infinity();
   const double bound = clearance(p);
   if (bound >= reach)
@@ -211,44 +360,50 @@ double DistanceMap::distanceWithin(const Vec3& p, double reach) const
 
 double DistanceMap::nearestWithin(const Vec3& p, double r, bool stop_at_first) const
 {
-  // Every obstacle voxel whose cube meets the sphere, slice by slice (the cells whose cubes meet
-  // the sphere's chord in x, then y, then z). The distance map's box covers the query box grown
-  // by the largest radius + one voxel, so none is missed.
-  const double h = 0.5 * resolution_, obstacle = 0.5 * resolution_;
+  // Every obstacle voxel whose cube meets the sphere: slice by slice in z, row by row in y, and
+  // along each row's chord in x a scan of the obstacle bits 64 at a time (most words are empty).
+  // The distance map's box covers the query box grown by the largest radius + one voxel, so
+  // none is missed.
+  const double h = 0.5 * resolution_;
   double nearest = std::numeric_limits<double>::infinity();
-  const int i0 = std::max<int>(tree_->coordToKey(p.x - r), key_min_[0]);
-  const int i1 = std::min<int>(tree_->coordToKey(p.x + r), key_max_[0]);
-  for (int i = i0; i <= i1; ++i)
+  const int k0 = std::max(cellOf(p.z - r, 2), 0), k1 = std::min(cellOf(p.z + r, 2), size_[2] - 1);
+  for (int k = k0; k <= k1; ++k)
   {
-    octomap::OcTreeKey key(static_cast<octomap::key_type>(i), 0, 0);
-    const double dx = std::max(std::fabs(p.x - tree_->keyToCoord(key[0])) - h, 0.0);
-    const double rest_x = r * r - dx * dx;
-    if (rest_x < 0.0)
+    const double dz = std::max(std::fabs(p.z - cellCentre(k, 2)) - h, 0.0);
+    const double rest_z = r * r - dz * dz;
+    if (rest_z < 0.0)
       continue;
-    const double ry = std::sqrt(rest_x);
-    const int j0 = std::max<int>(tree_->coordToKey(p.y - ry), key_min_[1]);
-    const int j1 = std::min<int>(tree_->coordToKey(p.y + ry), key_max_[1]);
+    const double ry = std::sqrt(rest_z);
+    const int j0 = std::max(cellOf(p.y - ry, 1), 0), j1 = std::min(cellOf(p.y + ry, 1), size_[1] - 1);
     for (int j = j0; j <= j1; ++j)
     {
-      key[1] = static_cast<octomap::key_type>(j);
-      const double dy = std::max(std::fabs(p.y - tree_->keyToCoord(key[1])) - h, 0.0);
-      const double rest_y = rest_x - dy * dy;
+      const double dy = std::max(std::fabs(p.y - cellCentre(j, 1)) - h, 0.0);
+      const double rest_y = rest_z - dy * dy;
       if (rest_y < 0.0)
         continue;
-      const double rz = std::sqrt(rest_y);
-      const int k0 = std::max<int>(tree_->coordToKey(p.z - rz), key_min_[2]);
-      const int k1 = std::min<int>(tree_->coordToKey(p.z + rz), key_max_[2]);
-      for (int k = k0; k <= k1; ++k)
+      const double rx = std::sqrt(rest_y);
+      const int i0 = std::max(cellOf(p.x - rx, 0), 0), i1 = std::min(cellOf(p.x + rx, 0), size_[0] - 1);
+      if (i1 < i0)
+        continue;
+      const std::size_t first = index(i0, j, k), last = index(i1, j, k);
+      for (std::size_t w = first >> 6; w <= (last >> 6); ++w)
       {
-        key[2] = static_cast<octomap::key_type>(k);
-        if (edt_->edt.getDistance_unsafe(key) >= obstacle)
-          continue;
-        const double dz = std::max(std::fabs(p.z - tree_->keyToCoord(key[2])) - h, 0.0);
-        const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
-        if (d < nearest)
-          nearest = d;
-        if (stop_at_first && d <= r)
-          return d;
+        std::uint64_t bits = obstacles_[w];
+        if (w == (first >> 6))
+          bits &= ~std::uint64_t(0) << (first & 63);
+        if (w == (last >> 6) && (last & 63) != 63)
+          bits &= (std::uint64_t(1) << ((last & 63) + 1)) - 1;
+        for (; bits != 0; bits &= bits - 1)
+        {
+          const std::size_t cell = (w << 6) + static_cast<std::size_t>(__builtin_ctzll(bits));
+          const int i = i0 + static_cast<int>(cell - first);
+          const double dx = std::max(std::fabs(p.x - cellCentre(i, 0)) - h, 0.0);
+          const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
+          if (d < nearest)
+            nearest = d;
+          if (stop_at_first && d <= r)
+            return d;
+        }
       }
     }
   }

@@ -91,10 +91,19 @@ std::string point(const Vec3& p)
   return s.str();
 }
 
+double polylineLength(const std::vector<Vec3>& v)
+{
+  double l = 0.0;
+  for (std::size_t i = 1; i < v.size(); ++i)
+    l += distance(v[i - 1], v[i]);
+  return l;
+}
+
 // pullTaut: pieces of 0.5 m, at most 4 rounds (measured on the orchard maps: most of the gain
 // comes in the first two).
 constexpr double kTautPiece = 0.5;
 constexpr int kTautRounds = 4;
+constexpr int kRelaxPasses = 8;
 
 double wrapAngle(double a)
 {
@@ -120,8 +129,10 @@ struct Trace
 class SegmentChecker
 {
 public:
-  SegmentChecker(const DistanceMap* map, double radius, double step)
-    : map_(map), radius_(radius), step_(step), min_advance_(0.2 * step)
+  /// exact = false: the distance map's lower bound only, never the exact voxel test (cheaper near
+  /// obstacles, conservative by up to a voxel's diagonal).
+  SegmentChecker(const DistanceMap* map, double radius, double step, bool exact = true)
+    : map_(map), radius_(radius), step_(step), min_advance_(0.2 * step), exact_(exact)
   {
   }
 
@@ -141,7 +152,7 @@ public:
     for (int k = 0;; ++k)
     {
       const Vec3 p = length > 0.0 ? lerp(a, b, t / length) : b;
-      const double d = map_->distanceWithin(p, radius_ + step_);
+      const double d = exact_ ? map_->distanceWithin(p, radius_ + step_) : map_->clearance(p);
       // Between two points h apart with distances d0, d1, every point is at least
       // (d0 + d1 - h) / 2 from the obstacles (triangle inequality from both ends).
       out.lowest = std::min(out.lowest, k == 0 ? d : 0.5 * (previous_d + d - (t - previous_t)));
@@ -168,6 +179,7 @@ public:
 private:
   const DistanceMap* map_;
   double radius_, step_, min_advance_;
+  bool exact_;
 };
 
 class ValidityChecker : public ob::StateValidityChecker
@@ -239,13 +251,7 @@ private:
 std::vector<Vec3> pullTaut(const std::vector<Vec3>& input, const SegmentChecker& segment, double piece, int rounds)
 {
   std::vector<Vec3> path = input;
-  auto length = [](const std::vector<Vec3>& v) {
-    double l = 0.0;
-    for (std::size_t i = 1; i < v.size(); ++i)
-      l += distance(v[i - 1], v[i]);
-    return l;
-  };
-  double best = length(path);
+  double best = polylineLength(path);
   for (int round = 0; round < rounds && path.size() > 2; ++round)
   {
     std::vector<Vec3> fine = { path.front() };
@@ -265,13 +271,69 @@ std::vector<Vec3> pullTaut(const std::vector<Vec3>& input, const SegmentChecker&
       taut.push_back(fine[j]);
       i = j;
     }
-    const double l = length(taut);
+    const double l = polylineLength(taut);
     if (l > best - 1e-6)
       break;
     best = l;
     path = taut;
   }
   return path;
+}
+
+/// Moves each interior vertex of a valid polyline towards the chord of its neighbours (the
+/// closest point of that chord; bisection to the farthest move that keeps both of its segments
+/// free), `passes` times: it slides the corners that pullTaut left on its 0.5 m pieces round the
+/// obstacles until they touch the collision radius. Every accepted move is checked, so the result
+/// is valid when the input was; no vertex move makes the path longer.
+std::vector<Vec3> relaxCorners(std::vector<Vec3> path, const SegmentChecker& segment, int passes)
+{
+  constexpr int kBisections = 5;
+  for (int pass = 0; pass < passes && path.size() > 2; ++pass)
+  {
+    double moved = 0.0;
+    for (std::size_t i = 1; i + 1 < path.size(); ++i)
+    {
+      const Vec3 &prev = path[i - 1], &next = path[i + 1], here = path[i];
+      const Vec3 chord{ next.x - prev.x, next.y - prev.y, next.z - prev.z };
+      const double chord2 = chord.x * chord.x + chord.y * chord.y + chord.z * chord.z;
+      if (chord2 < 1e-12)
+        continue;
+      const double u = std::min(1.0, std::max(0.0, ((here.x - prev.x) * chord.x + (here.y - prev.y) * chord.y +
+                                                    (here.z - prev.z) * chord.z) / chord2));
+      const Vec3 target = lerp(prev, next, u);
+      double lo = 0.0, hi = 1.0;
+      if (segment.check(prev, target) && segment.check(target, next))
+        lo = 1.0;
+      else
+        for (int b = 0; b < kBisections; ++b)
+        {
+          const double t = 0.5 * (lo + hi);
+          const Vec3 p = lerp(here, target, t);
+          (segment.check(prev, p) && segment.check(p, next) ? lo : hi) = t;
+        }
+      if (lo > 0.0)
+      {
+        path[i] = lerp(here, target, lo);
+        moved += lo * distance(here, target);
+      }
+    }
+    if (moved < 1e-3)
+      break;
+  }
+  return path;
+}
+
+/// Subdivides a polyline into pieces of at most `piece`.
+std::vector<Vec3> subdivide(const std::vector<Vec3>& path, double piece)
+{
+  std::vector<Vec3> fine = { path.front() };
+  for (std::size_t i = 1; i < path.size(); ++i)
+  {
+    const int n = std::max(1, static_cast<int>(std::ceil(distance(path[i - 1], path[i]) / piece)));
+    for (int k = 1; k <= n; ++k)
+      fine.push_back(lerp(path[i - 1], path[i], static_cast<double>(k) / n));
+  }
+  return fine;
 }
 
 ob::PlannerPtr allocatePlanner(const std::string& name, const ob::SpaceInformationPtr& si, double range)
@@ -329,7 +391,8 @@ std::string Planner::setConfig(const PlannerConfig& config)
                            config.altitude_min != config_.altitude_min || config.altitude_max != config_.altitude_max ||
                            config.bounds_margin != config_.bounds_margin ||
                            config.max_distance_map_cells != config_.max_distance_map_cells ||
-                           config.motion_check_fraction != config_.motion_check_fraction;
+                           config.motion_check_fraction != config_.motion_check_fraction ||
+                           config.grid_cell != config_.grid_cell;
   config_ = config;
   if (rebuild_map && map_)
     return rebuild();
@@ -338,9 +401,14 @@ std::string Planner::setConfig(const PlannerConfig& config)
 
 std::string Planner::setMap(const octomap::OcTree& tree)
 {
-  if (tree.size() == 0)
+  return setMap(std::unique_ptr<octomap::OcTree>(new octomap::OcTree(tree)));
+}
+
+std::string Planner::setMap(std::unique_ptr<octomap::OcTree> tree)
+{
+  if (!tree || tree->size() == 0)
     return "the map is empty";
-  map_.reset(new octomap::OcTree(tree));
+  map_ = std::move(tree);
   return rebuild();
 }
 
@@ -358,13 +426,27 @@ std::string Planner::rebuild()
   bounds_.min = Vec3{ x0 - config_.bounds_margin, y0 - config_.bounds_margin, config_.altitude_min };
   bounds_.max = Vec3{ x1 + config_.bounds_margin, y1 + config_.bounds_margin, config_.altitude_max };
   DistanceMapOptions options;
-  options.radius = config_.collisionRadius();
+  // The clearance grid's cells need the collision radius plus their margin inside the map.
+  options.radius = config_.collisionRadius() + (config_.grid_cell > 0.0 ? ClearanceGrid::margin(config_.grid_cell) : 0.0);
   options.unknown_as_occupied = config_.unknown_as_occupied;
   options.max_cells = config_.max_distance_map_cells;
   const std::string error = distance_.build(*map_, bounds_, options);
   if (!error.empty())
+  {
+    grid_ = ClearanceGrid();
     return error;
-
+  }
+  const bool grid_current = grid_.ready() && grid_revision_ == distance_.revision() && grid_bounds_ == bounds_ &&
+                            grid_.cell() == config_.grid_cell && grid_radius_ == config_.collisionRadius();
+  if (config_.grid_cell <= 0.0)
+    grid_ = ClearanceGrid();
+  else if (!grid_current)
+  {
+    grid_.build(distance_, bounds_, config_.grid_cell, config_.collisionRadius());
+    grid_revision_ = distance_.revision();
+    grid_bounds_ = bounds_;
+    grid_radius_ = config_.collisionRadius();
+  }
   ompl_ = makeSpace(bounds_);
   return "";
 }
@@ -470,37 +552,34 @@ std::vector<Pose> interpolatePath(const std::vector<Vec3>& vertices, double step
   return out;
 }
 
-PlanResult Planner::plan(const Pose& start, const Pose& goal, const PlanOptions& options) const
+PlanStatus Planner::checkRequest(const Pose& start, const Pose& goal, const PlanOptions& options, std::string* name,
+                                 double* time_limit, std::string* message) const
 {
-  const Clock::time_point t0 = Clock::now();
-  PlanResult result;
-  auto finish = [&](PlanStatus status, const std::string& message) {
-    result.status = status;
-    result.message = message;
-    result.planning_time = seconds(t0);
-    if (status != PlanStatus::SUCCESS)
-    {
-      result.path.clear();
-      result.length = 0.0;
-    }
-    return result;
-  };
-  const std::string name = options.planner.empty() ? config_.planner : options.planner;
-  result.planner = name;
+  *name = options.planner.empty() ? config_.planner : options.planner;
   const std::vector<std::string>& names = plannerNames();
-  if (std::find(names.begin(), names.end(), name) == names.end())
-    return finish(PlanStatus::INVALID_REQUEST,
-                  "unknown planner '" + name + "' (RRTConnect, RRTstar, InformedRRTstar, BITstar)");
+  if (std::find(names.begin(), names.end(), *name) == names.end())
+  {
+    *message = "unknown planner '" + *name + "' (RRTConnect, RRTstar, InformedRRTstar, BITstar)";
+    return PlanStatus::INVALID_REQUEST;
+  }
   if (!std::isfinite(options.time_limit) || options.time_limit > 600.0)
-    return finish(PlanStatus::INVALID_REQUEST, "time limit must be finite and <= 600 s");
-  const double time_limit = options.time_limit > 0.0 ? options.time_limit : config_.time_limit;
+  {
+    *message = "time limit must be finite and <= 600 s";
+    return PlanStatus::INVALID_REQUEST;
+  }
+  *time_limit = options.time_limit > 0.0 ? options.time_limit : config_.time_limit;
   if (!distance_.ready() || !ompl_)
-    return finish(PlanStatus::NO_MAP, "no map yet");
-  const Vec3 a = position(start), b = position(goal);
+  {
+    *message = "no map yet";
+    return PlanStatus::NO_MAP;
+  }
   for (const double v : { start.x, start.y, start.z, start.yaw, goal.x, goal.y, goal.z, goal.yaw })
     if (!std::isfinite(v))
-      return finish(PlanStatus::INVALID_REQUEST, "start and goal must be finite");
-
+    {
+      *message = "start and goal must be finite";
+      return PlanStatus::INVALID_REQUEST;
+    }
+  const Vec3 a = position(start), b = position(goal);
   const double radius = config_.collisionRadius();
   std::ostringstream box;
   box.setf(std::ios::fixed);
@@ -514,138 +593,208 @@ PlanResult Planner::plan(const Pose& start, const Pose& goal, const PlanOptions&
             << " lies within the collision radius " << radius << " m (drone " << config_.drone_radius
             << " + margin " << config_.safety_margin << ")";
   if (!bounds_.contains(a))
-    return finish(PlanStatus::START_OUT_OF_BOUNDS, "start " + point(a) + " outside the planning " + box.str());
+  {
+    *message = "start " + point(a) + " outside the planning " + box.str();
+    return PlanStatus::START_OUT_OF_BOUNDS;
+  }
   if (!bounds_.contains(b))
-    return finish(PlanStatus::GOAL_OUT_OF_BOUNDS, "goal " + point(b) + " outside the planning " + box.str());
+  {
+    *message = "goal " + point(b) + " outside the planning " + box.str();
+    return PlanStatus::GOAL_OUT_OF_BOUNDS;
+  }
   if (!distance_.isFree(a, radius))
-    return finish(PlanStatus::START_IN_COLLISION, "start " + point(a) + " in collision: " + collision.str());
+  {
+    *message = "start " + point(a) + " in collision: " + collision.str();
+    return PlanStatus::START_IN_COLLISION;
+  }
   if (!distance_.isFree(b, radius))
-    return finish(PlanStatus::GOAL_IN_COLLISION, "goal " + point(b) + " in collision: " + collision.str());
-
-  const SegmentChecker segment(&distance_, radius, checkStep());
-  std::vector<std::vector<Vec3>> candidates;  // best first
-  if (distance(a, b) < 1e-9 || (config_.try_direct && segment.check(a, b)))
   {
-    candidates.push_back({ a, b });
-    result.planner = "direct";
-    result.raw_vertices = 2;
+    *message = "goal " + point(b) + " in collision: " + collision.str();
+    return PlanStatus::GOAL_IN_COLLISION;
   }
-  else
-  {
-    // RRTConnect's attempts alternate between a window around start and goal and the whole
-    // bounds: between long rows its two trees meet at the near or the far end of the rows about
-    // equally often, and the simplifier cannot move a path round to the other end.
-    std::unique_ptr<Ompl> local;
-    if (name == "RRTConnect" && config_.local_margin > 0.0)
-    {
-      Box3 window;
-      window.min = Vec3{ std::max(bounds_.min.x, std::min(a.x, b.x) - config_.local_margin),
-                         std::max(bounds_.min.y, std::min(a.y, b.y) - config_.local_margin), bounds_.min.z };
-      window.max = Vec3{ std::min(bounds_.max.x, std::max(a.x, b.x) + config_.local_margin),
-                         std::min(bounds_.max.y, std::max(a.y, b.y) + config_.local_margin), bounds_.max.z };
-      const double full = (bounds_.max.x - bounds_.min.x) * (bounds_.max.y - bounds_.min.y);
-      if ((window.max.x - window.min.x) * (window.max.y - window.min.y) < 0.8 * full)
-        local = makeSpace(window);
-    }
-    auto toVertices = [](const og::PathGeometric& path) {
-      std::vector<Vec3> v;
-      for (std::size_t i = 0; i < path.getStateCount(); ++i)
-        v.push_back(position(path.getState(i)));
-      return v;
-    };
-    auto polylineLength = [](const std::vector<Vec3>& v) {
-      double l = 0.0;
-      for (std::size_t i = 1; i < v.size(); ++i)
-        l += distance(v[i - 1], v[i]);
-      return l;
-    };
-    // RRTConnect stops at its first solution: several runs (each simplified) pick the best
-    // homotopy class. The optimising planners are anytime and get one run with all the time.
-    const int attempts = name == "RRTConnect" ? config_.attempts : 1;
-    const Clock::time_point deadline = t0 + std::chrono::duration_cast<Clock::duration>(
-                                                std::chrono::duration<double>(time_limit));
-    std::vector<std::vector<Vec3>> simplified, raw;
-    ob::PlannerStatus last_status = ob::PlannerStatus::TIMEOUT;
-    for (int attempt = 0; attempt < attempts; ++attempt)
-    {
-      const double remaining = std::chrono::duration<double>(deadline - Clock::now()).count();
-      if (attempt > 0 && remaining <= 0.0)
-        break;
-      const Ompl& space = (local && attempt % 2 == 0) ? *local : *ompl_;
-      const ob::SpaceInformationPtr& si = space.si;
-      ob::ScopedState<ob::RealVectorStateSpace> s(space.space), g(space.space);
-      s[0] = a.x, s[1] = a.y, s[2] = a.z;
-      g[0] = b.x, g[1] = b.y, g[2] = b.z;
-      auto pdef = std::make_shared<ob::ProblemDefinition>(si);
-      pdef->setStartAndGoalStates(s, g);
-      auto objective = std::make_shared<ob::PathLengthOptimizationObjective>(si);
-      // Only the straight line itself would satisfy it: the optimising planners use all their time.
-      objective->setCostThreshold(ob::Cost(distance(a, b) * (1.0 + 1e-9)));
-      pdef->setOptimizationObjective(objective);
-      ob::PlannerPtr planner = allocatePlanner(name, si, config_.range);
-      planner->setProblemDefinition(pdef);
-      planner->setup();
-      const Clock::time_point solve_start = Clock::now();
-      last_status = planner->solve(ob::timedPlannerTerminationCondition(std::max(remaining, 1e-3)));
-      result.solve_time += seconds(solve_start);
-      if (last_status != ob::PlannerStatus::EXACT_SOLUTION || !pdef->hasExactSolution())
-        continue;
-      const og::PathGeometric path(*pdef->getSolutionPath()->as<og::PathGeometric>());
-      result.raw_vertices = std::max(result.raw_vertices, path.getStateCount());
-      raw.push_back(toVertices(path));
-      if (config_.simplify)
-      {
-        og::PathGeometric shorter(path);
-        og::PathSimplifier simplifier(si);
-        simplifier.simplify(shorter, config_.simplify_time);
-        std::vector<Vec3> v = toVertices(shorter);
-        if (v.size() >= 2 && distance(v.front(), a) < 1e-9 && distance(v.back(), b) < 1e-9)
-          simplified.push_back(pullTaut(v, segment, kTautPiece, kTautRounds));
-      }
-    }
-    if (raw.empty())
-    {
-      std::ostringstream m;
-      m.setf(std::ios::fixed);
-      m.precision(2);
-      m << "no solution found by " << name << " within " << time_limit << " s from " << point(a) << " to "
-        << point(b) << " (" << last_status.asString() << ")";
-      return finish(PlanStatus::NO_SOLUTION_IN_TIME, m.str());
-    }
-    // Shortest first; the simplified paths before the raw ones (kept as fallbacks should a
-    // simplified path fail the dense re-check).
-    auto shortestFirst = [&](std::vector<std::vector<Vec3>>& v) {
-      std::sort(v.begin(), v.end(), [&](const std::vector<Vec3>& p, const std::vector<Vec3>& q) {
-        return polylineLength(p) < polylineLength(q);
-      });
-    };
-    shortestFirst(simplified);
-    shortestFirst(raw);
-    candidates = simplified;
-    candidates.insert(candidates.end(), raw.begin(), raw.end());
-  }
+  return PlanStatus::SUCCESS;
+}
 
-  std::string why;
+std::unique_ptr<Planner::Ompl> Planner::localSpace(const Vec3& a, const Vec3& b) const
+{
+  // Between long rows RRTConnect's two trees meet at the near or the far end of the rows about
+  // equally often, and the simplifier cannot move a path round to the other end.
+  Box3 window;
+  window.min = Vec3{ std::max(bounds_.min.x, std::min(a.x, b.x) - config_.local_margin),
+                     std::max(bounds_.min.y, std::min(a.y, b.y) - config_.local_margin), bounds_.min.z };
+  window.max = Vec3{ std::min(bounds_.max.x, std::max(a.x, b.x) + config_.local_margin),
+                     std::min(bounds_.max.y, std::max(a.y, b.y) + config_.local_margin), bounds_.max.z };
+  const double full = (bounds_.max.x - bounds_.min.x) * (bounds_.max.y - bounds_.min.y);
+  if ((window.max.x - window.min.x) * (window.max.y - window.min.y) < 0.8 * full)
+    return makeSpace(window);
+  return nullptr;
+}
+
+bool Planner::solveWithOmpl(const std::string& name, const Vec3& a, const Vec3& b, double time_limit,
+                            std::chrono::steady_clock::time_point t0, PlanResult* result,
+                            std::vector<std::vector<Vec3>>* candidates, std::string* failure) const
+{
+  const SegmentChecker segment(&distance_, config_.collisionRadius(), checkStep());
+  std::unique_ptr<Ompl> local;
+  if (name == "RRTConnect" && config_.local_margin > 0.0)
+    local = localSpace(a, b);
+  auto toVertices = [](const og::PathGeometric& path) {
+    std::vector<Vec3> v;
+    for (std::size_t i = 0; i < path.getStateCount(); ++i)
+      v.push_back(position(path.getState(i)));
+    return v;
+  };
+  // RRTConnect stops at its first solution: several runs (each simplified) pick the best
+  // homotopy class. The optimising planners are anytime and get one run with all the time.
+  const int attempts = name == "RRTConnect" ? config_.attempts : 1;
+  const Clock::time_point deadline =
+      t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(time_limit));
+  std::vector<std::vector<Vec3>> simplified, raw;
+  ob::PlannerStatus last_status = ob::PlannerStatus::TIMEOUT;
+  for (int attempt = 0; attempt < attempts; ++attempt)
+  {
+    const double remaining = std::chrono::duration<double>(deadline - Clock::now()).count();
+    if (attempt > 0 && remaining <= 0.0)
+      break;
+    const Ompl& space = (local && attempt % 2 == 0) ? *local : *ompl_;
+    const ob::SpaceInformationPtr& si = space.si;
+    ob::ScopedState<ob::RealVectorStateSpace> s(space.space), g(space.space);
+    s[0] = a.x, s[1] = a.y, s[2] = a.z;
+    g[0] = b.x, g[1] = b.y, g[2] = b.z;
+    auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+    pdef->setStartAndGoalStates(s, g);
+    auto objective = std::make_shared<ob::PathLengthOptimizationObjective>(si);
+    // Only the straight line itself would satisfy it: the optimising planners use all their time.
+    objective->setCostThreshold(ob::Cost(distance(a, b) * (1.0 + 1e-9)));
+    pdef->setOptimizationObjective(objective);
+    ob::PlannerPtr planner = allocatePlanner(name, si, config_.range);
+    planner->setProblemDefinition(pdef);
+    planner->setup();
+    const Clock::time_point solve_start = Clock::now();
+    last_status = planner->solve(ob::timedPlannerTerminationCondition(std::max(remaining, 1e-3)));
+    result->solve_time += seconds(solve_start);
+    if (last_status != ob::PlannerStatus::EXACT_SOLUTION || !pdef->hasExactSolution())
+      continue;
+    const og::PathGeometric path(*pdef->getSolutionPath()->as<og::PathGeometric>());
+    result->raw_vertices = std::max(result->raw_vertices, path.getStateCount());
+    raw.push_back(toVertices(path));
+    if (!config_.simplify)
+      continue;
+    og::PathGeometric shorter(path);
+    og::PathSimplifier(si).simplify(shorter, config_.simplify_time);
+    std::vector<Vec3> v = toVertices(shorter);
+    if (v.size() >= 2 && distance(v.front(), a) < 1e-9 && distance(v.back(), b) < 1e-9)
+      simplified.push_back(pullTaut(v, segment, kTautPiece, kTautRounds));
+  }
+  if (raw.empty())
+  {
+    std::ostringstream m;
+    m.setf(std::ios::fixed);
+    m.precision(2);
+    m << "no solution found by " << name << " within " << time_limit << " s from " << point(a) << " to " << point(b)
+      << " (" << last_status.asString() << ")";
+    *failure = m.str();
+    return false;
+  }
+  // Shortest first; the simplified paths before the raw ones (kept as fallbacks should a
+  // simplified path fail the dense re-check).
+  auto shortestFirst = [&](std::vector<std::vector<Vec3>>& v) {
+    std::sort(v.begin(), v.end(), [&](const std::vector<Vec3>& p, const std::vector<Vec3>& q) {
+      return polylineLength(p) < polylineLength(q);
+    });
+  };
+  shortestFirst(simplified);
+  shortestFirst(raw);
+  candidates->insert(candidates->end(), simplified.begin(), simplified.end());
+  candidates->insert(candidates->end(), raw.begin(), raw.end());
+  return true;
+}
+
+bool Planner::acceptFirstValid(const std::vector<std::vector<Vec3>>& candidates, const Pose& start, const Pose& goal,
+                               PlanResult* result, std::string* why) const
+{
+  const Vec3 a = position(start), b = position(goal);
   for (const std::vector<Vec3>& vertices : candidates)
   {
     std::vector<Pose> path = interpolatePath(vertices, config_.interpolation_step, start.yaw, goal.yaw);
     path.front() = Pose{ a.x, a.y, a.z, start.yaw };
     path.back() = Pose{ b.x, b.y, b.z, goal.yaw };
     double clearance = 0.0;
-    if (checkPath(path, &why, &clearance))
-    {
-      result.path = std::move(path);
-      result.length = pathLength(result.path);
-      result.min_clearance = clearance;
-      std::ostringstream s;
-      s.setf(std::ios::fixed);
-      s.precision(3);
-      s << "planned with " << result.planner << ": " << result.length << " m ("
-        << (distance(a, b) > 0.0 ? result.length / distance(a, b) : 1.0) << "x the straight line), "
-        << result.path.size() << " waypoints, min clearance " << clearance << " m";
-      return finish(PlanStatus::SUCCESS, s.str());
-    }
+    if (!checkPath(path, why, &clearance))
+      continue;
+    result->path = std::move(path);
+    result->length = pathLength(result->path);
+    result->min_clearance = clearance;
+    std::ostringstream s;
+    s.setf(std::ios::fixed);
+    s.precision(3);
+    s << "planned with " << result->planner << ": " << result->length << " m ("
+      << (distance(a, b) > 0.0 ? result->length / distance(a, b) : 1.0) << "x the straight line), "
+      << result->path.size() << " waypoints, min clearance " << clearance << " m";
+    result->message = s.str();
+    return true;
   }
+  return false;
+}
+
+PlanResult Planner::plan(const Pose& start, const Pose& goal, const PlanOptions& options) const
+{
+  const Clock::time_point t0 = Clock::now();
+  PlanResult result;
+  auto finish = [&](PlanStatus status, const std::string& message) {
+    result.status = status;
+    if (!message.empty() || status != PlanStatus::SUCCESS)
+      result.message = message;
+    result.planning_time = seconds(t0);
+    if (status != PlanStatus::SUCCESS)
+    {
+      result.path.clear();
+      result.length = 0.0;
+    }
+    return result;
+  };
+  std::string name, message;
+  double time_limit = 0.0;
+  const PlanStatus request = checkRequest(start, goal, options, &name, &time_limit, &message);
+  result.planner = name;
+  if (request != PlanStatus::SUCCESS)
+    return finish(request, message);
+
+  const Vec3 a = position(start), b = position(goal);
+  const SegmentChecker segment(&distance_, config_.collisionRadius(), checkStep());
+  std::string why;
+  if (distance(a, b) < 1e-9 || (config_.try_direct && segment.check(a, b)))
+  {
+    result.planner = "direct";
+    result.raw_vertices = 2;
+    return acceptFirstValid({ { a, b } }, start, goal, &result, &why) ?
+               finish(PlanStatus::SUCCESS, "") :
+               finish(PlanStatus::PATH_INVALID, "solution refused by the dense re-check: " + why);
+  }
+  // The grid search finds the shortest way round the rows at its resolution in milliseconds,
+  // where RRTConnect picks one at random; OMPL stays the fallback.
+  std::vector<Vec3> grid_path;
+  if (name == "RRTConnect" && grid_.ready() &&
+      grid_.search(a, b, [&](const Vec3& p, const Vec3& q) { return segment.check(p, q); }, &grid_path))
+  {
+    result.planner = "grid";
+    result.raw_vertices = grid_path.size();
+    // Pulled taut on the distance map's lower bound alone: the exact voxel test near the obstacles
+    // would cost ten times more (measured) for a few millimetres of length.
+    const SegmentChecker bound(&distance_, config_.collisionRadius(), checkStep(), false);
+    const std::vector<Vec3> taut = pullTaut(grid_path, bound, kTautPiece, kTautRounds);
+    const std::vector<Vec3> relaxed =
+        pullTaut(relaxCorners(subdivide(taut, kTautPiece), bound, kRelaxPasses), bound, kTautPiece, 1);
+    if (acceptFirstValid({ relaxed, taut, grid_path }, start, goal, &result, &why))
+      return finish(PlanStatus::SUCCESS, "");
+    result.raw_vertices = 0;
+  }
+  result.planner = name;
+  std::vector<std::vector<Vec3>> candidates;
+  if (!solveWithOmpl(name, a, b, time_limit, t0, &result, &candidates, &message))
+    return finish(PlanStatus::NO_SOLUTION_IN_TIME, message);
+  if (acceptFirstValid(candidates, start, goal, &result, &why))
+    return finish(PlanStatus::SUCCESS, "");
   return finish(PlanStatus::PATH_INVALID, "solution refused by the dense re-check: " + why);
 }
 

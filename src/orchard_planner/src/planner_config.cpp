@@ -46,6 +46,8 @@ std::string PlannerConfig::validate() const
     return outside("attempts", attempts, "[1, 100]");
   if (!in(local_margin, 0.0, 1000.0, false, false))
     return outside("local_margin", local_margin, "[0, 1000] m (0 = off)");
+  if (grid_cell != 0.0 && !in(grid_cell, 0.05, 2.0, false, false))
+    return outside("grid_cell", grid_cell, "0 (off) or [0.05, 2] m");
   if (!in(simplify_time, 0.0, 60.0, true, false))
     return outside("simplify_time", simplify_time, "(0, 60] s");
   if (!in(interpolation_step, 0.0, 10.0, true, false))
@@ -73,7 +75,7 @@ std::string PlannerConfig::describe() const
   s << "drone_radius " << drone_radius << " m, safety_margin " << safety_margin << " m, unknown_as_occupied "
     << (unknown_as_occupied ? "true" : "false") << ", planner " << planner << ", time_limit " << time_limit
     << " s, range " << range << " m, attempts " << attempts << ", local_margin " << local_margin
-    << " m, try_direct " << (try_direct ? "true" : "false") << ", simplify "
+    << " m, try_direct " << (try_direct ? "true" : "false") << ", grid_cell " << grid_cell << " m, simplify "
     << (simplify ? "true" : "false") << " (" << simplify_time << " s), interpolation_step " << interpolation_step
     << " m, altitude [" << altitude_min << ", " << altitude_max << "] m, bounds_margin " << bounds_margin
     << " m, motion_check_fraction " << motion_check_fraction << ", max_distance_map_cells "

@@ -1,6 +1,7 @@
-// Clearance of a point against an octomap::OcTree: a Euclidean distance map
-// (dynamicEDT3D's DynamicEDTOctomap, shipped with OctoMap) over the planning volume, plus an
-// exact voxel test where the distance map alone cannot decide.
+// Clearance of a point against an octomap::OcTree: a Euclidean distance map over the planning
+// volume (a dense grid of the distance to the nearest obstacle voxel, computed by an exact
+// separable distance transform), plus an exact voxel test where the distance map alone cannot
+// decide.
 //
 // What "free" means here: the sphere of radius r around p holds no obstacle voxel, i.e. the
 // Euclidean distance from p to the nearest point of every obstacle voxel's cube is > r. Obstacle
@@ -13,15 +14,22 @@
 // otherwise tests the obstacle voxels whose cubes meet the sphere's bounding box one by one, so
 // its answer is exact (for the voxels of the map it was built on).
 //
-// Memory: DynamicEDTOctomap keeps 28 bytes per voxel of its box. When the box has more than
+// Rebuilds: build() first rasterises the obstacle voxels into a bit set; when that set, the box
+// and the resolution equal the previous build's, the distance transform is kept (a republished or
+// unchanged map costs the rasterisation only).
+//
+// Memory: 4 bytes (distance) + 1 bit (obstacle) per voxel of the box. When the box has more than
 // max_cells voxels at the map's resolution, the map is first coarsened by 2, 4, ... (a coarse
 // voxel is an obstacle when any voxel inside it is one, so the check stays conservative).
 // ROS-free.
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <memory>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include <octomap/OcTree.h>
 
@@ -39,6 +47,11 @@ struct Box3
   bool contains(const Vec3& p) const
   {
     return p.x >= min.x && p.x <= max.x && p.y >= min.y && p.y <= max.y && p.z >= min.z && p.z <= max.z;
+  }
+  bool operator==(const Box3& o) const
+  {
+    return min.x == o.min.x && min.y == o.min.y && min.z == o.min.z && max.x == o.max.x && max.y == o.max.y &&
+           max.z == o.max.z;
   }
 };
 
@@ -62,7 +75,7 @@ public:
   /// Returns "" or the reason it could not be built (empty tree, bad box, ...).
   std::string build(const octomap::OcTree& tree, const Box3& query_box, const DistanceMapOptions& options);
 
-  bool ready() const { return static_cast<bool>(edt_); }
+  bool ready() const { return !distance_.empty(); }
 
   /// Lower bound of the distance (m) from p to the nearest obstacle voxel's cube, at most
   /// maxDistance(); -infinity outside the distance map's box (the query box grown by radius + voxel).
@@ -84,24 +97,44 @@ public:
   double mapResolution() const { return map_resolution_; }
   /// 0: built at the map's resolution; k: on a 2^k coarser copy.
   int coarsening() const { return coarsening_; }
-  std::size_t cells() const { return cells_; }
+  std::size_t cells() const { return distance_.size(); }
+  /// Wall time of the last build() (s), rasterisation included.
   double buildSeconds() const { return build_seconds_; }
+  /// True when the last build() found the same obstacles, box and resolution as the one before
+  /// and kept its distance transform.
+  bool lastBuildReused() const { return reused_; }
+  /// Counts the distance transforms computed (a kept one does not count): callers that derive
+  /// data from the distance map (the planner's clearance grid) rebuild it when this changes.
+  std::uint64_t revision() const { return revision_; }
   const Box3& box() const { return box_; }
 
 private:
   /// Smallest distance from p to an obstacle cube meeting the sphere of radius r (+infinity when
   /// none); with stop_at_first, the first one found within r.
   double nearestWithin(const Vec3& p, double r, bool stop_at_first) const;
+  /// Cell index along one axis (may be outside [0, n)).
+  int cellOf(double v, int axis) const { return static_cast<int>(std::floor((v - origin_[axis]) / resolution_)); }
+  double cellCentre(int i, int axis) const { return origin_[axis] + (i + 0.5) * resolution_; }
+  std::size_t index(int i, int j, int k) const
+  {
+    return (static_cast<std::size_t>(k) * size_[1] + static_cast<std::size_t>(j)) * size_[0] + static_cast<std::size_t>(i);
+  }
+  bool isObstacle(std::size_t cell) const { return (obstacles_[cell >> 6] >> (cell & 63)) & 1u; }
+  /// Drops the distance map; returns why.
+  std::string clear(const std::string& why);
+  void rasterise(const octomap::OcTree& tree, bool unknown_as_occupied, std::vector<std::uint64_t>* bits) const;
+  void transform();
 
-  struct Impl;
-  std::unique_ptr<octomap::OcTree> tree_;  // the (possibly coarsened) tree the EDT refers to
-  std::unique_ptr<Impl> edt_;
+  std::vector<float> distance_;            // m, centre to nearest obstacle centre, capped at max_distance_
+  std::vector<std::uint64_t> obstacles_;   // one bit per cell, x fastest
   double max_distance_ = 0.0, resolution_ = 0.0, map_resolution_ = 0.0, build_seconds_ = 0.0;
   double half_diagonal_ = 0.0;
   int coarsening_ = 0;
-  std::size_t cells_ = 0;
+  bool unknown_as_occupied_ = false, reused_ = false;
+  std::uint64_t revision_ = 0;
+  int size_[3] = { 0, 0, 0 };
+  double origin_[3] = { 0.0, 0.0, 0.0 };  // m, the min corner of cell (0, 0, 0)
   Box3 box_, query_box_;
-  octomap::OcTreeKey key_min_, key_max_;
 };
 
 /// A copy of `tree` with voxels 2^levels times larger: a coarse voxel is occupied when any voxel

@@ -16,13 +16,16 @@
 // ROS-free: plain structs in and out, errors as status + text.
 #pragma once
 
+#include <chrono>
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include <octomap/OcTree.h>
 
+#include "orchard_planner/clearance_grid.h"
 #include "orchard_planner/distance_map.h"
 #include "orchard_planner/planner_config.h"
 
@@ -84,9 +87,13 @@ public:
   std::string setConfig(const PlannerConfig& config);
   const PlannerConfig& config() const { return config_; }
 
-  /// Copies the map, sets the state bounds from it and builds the distance map (the expensive
-  /// step: about a second for a 10 M voxel volume). Returns "" or the reason.
+  /// Copies the map, sets the state bounds from it and builds the distance map and the clearance
+  /// grid (the expensive step: a few tenths of a second for a 10 M voxel volume; when the obstacles,
+  /// bounds and resolution are those of the previous map, the distance transform and the grid are
+  /// kept). Returns "" or the reason.
   std::string setMap(const octomap::OcTree& tree);
+  /// The same, taking the map without a copy.
+  std::string setMap(std::unique_ptr<octomap::OcTree> tree);
   bool hasMap() const { return distance_.ready(); }
 
   PlanResult plan(const Pose& start, const Pose& goal, const PlanOptions& options = PlanOptions()) const;
@@ -94,6 +101,8 @@ public:
   /// State bounds of the current map (valid after setMap()).
   const Box3& bounds() const { return bounds_; }
   const DistanceMap& distanceMap() const { return distance_; }
+  /// The clearance grid of RRTConnect's first try (not ready when grid_cell = 0).
+  const ClearanceGrid& clearanceGrid() const { return grid_; }
   /// Step (m) of the motion checks and of the dense re-check: motion_check_fraction * voxel.
   double checkStep() const;
 
@@ -109,11 +118,29 @@ private:
   PlannerConfig config_;
   std::unique_ptr<octomap::OcTree> map_;  // copy of the last map (the distance map is rebuilt from it)
   DistanceMap distance_;
+  ClearanceGrid grid_;
+  std::uint64_t grid_revision_ = 0;  // the distance map revision, bounds and radius grid_ was built for
+  Box3 grid_bounds_;
+  double grid_radius_ = 0.0;
   Box3 bounds_;
   std::unique_ptr<Ompl> ompl_;
 
   std::string rebuild();
   std::unique_ptr<Ompl> makeSpace(const Box3& box) const;
+  /// RRTConnect's window around start and goal grown by local_margin (nullptr when it would
+  /// cover most of the bounds).
+  std::unique_ptr<Ompl> localSpace(const Vec3& a, const Vec3& b) const;
+  /// SUCCESS, or the status and message of a request that cannot be planned.
+  PlanStatus checkRequest(const Pose& start, const Pose& goal, const PlanOptions& options, std::string* name,
+                          double* time_limit, std::string* message) const;
+  /// The OMPL planner's solutions, simplified ones first, shortest first; false and *failure
+  /// when it found none in time.
+  bool solveWithOmpl(const std::string& name, const Vec3& a, const Vec3& b, double time_limit,
+                     std::chrono::steady_clock::time_point t0, PlanResult* result,
+                     std::vector<std::vector<Vec3>>* candidates, std::string* failure) const;
+  /// Interpolates the candidates in order and keeps the first that passes the dense re-check.
+  bool acceptFirstValid(const std::vector<std::vector<Vec3>>& candidates, const Pose& start, const Pose& goal,
+                        PlanResult* result, std::string* why) const;
 };
 
 /// Length (m) of a polyline.

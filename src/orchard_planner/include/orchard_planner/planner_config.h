@@ -31,6 +31,9 @@ struct PlannerConfig
   double local_margin = 3.0;           ///< m, [0, 1000]: every other RRTConnect attempt searches only the
                                        ///< box around start and goal grown by this much in x, y (0 = never)
   bool try_direct = true;              ///< first try the straight segment start -> goal
+  double grid_cell = 0.2;              ///< m, 0 or [0.05, 2]: RRTConnect's hops first search a clearance
+                                       ///< grid of this cell size (A*, then pulled taut); OMPL runs
+                                       ///< only when it finds no path (0 = always OMPL)
   bool simplify = true;                ///< shortcut + smooth the solution (OMPL PathSimplifier)
   double simplify_time = 0.1;          ///< s, (0, 60]: time given to the simplifier
 

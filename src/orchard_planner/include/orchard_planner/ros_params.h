@@ -38,6 +38,7 @@ inline PlannerConfig readPlannerConfig(const ros::NodeHandle& nh)
   detail::read(nh, "attempts", &c.attempts);
   detail::read(nh, "local_margin", &c.local_margin);
   detail::read(nh, "try_direct", &c.try_direct);
+  detail::read(nh, "grid_cell", &c.grid_cell);
   detail::read(nh, "simplify", &c.simplify);
   detail::read(nh, "simplify_time", &c.simplify_time);
   detail::read(nh, "interpolation_step", &c.interpolation_step);

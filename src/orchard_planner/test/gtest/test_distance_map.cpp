@@ -72,6 +72,11 @@ TEST(DistanceMap, MatchesBruteForceOnRandomVoxels)
       const double bound = map.clearance(p);
       ASSERT_LE(bound, truth + 1e-6) << "clearance not a lower bound at " << p.x << " " << p.y << " " << p.z;
       ASSERT_LE(bound, map.maxDistance() + 1e-6);
+      // ... and a tight one: off by at most three half diagonals (the cell's centre to p, the
+      // centre to its nearest obstacle's centre, that centre to the obstacle's cube).
+      const double half_diagonal = 0.5 * std::sqrt(3.0) * map.resolution();
+      ASSERT_GE(bound, std::min(truth, map.maxDistance()) - 3.0 * half_diagonal - 1e-6)
+          << "clearance too loose at " << p.x << " " << p.y << " " << p.z << ": " << bound << " vs " << truth;
       for (double r : { 0.2, 0.45 })
       {
         const bool expect = truth > r;
@@ -83,6 +88,35 @@ TEST(DistanceMap, MatchesBruteForceOnRandomVoxels)
     EXPECT_GT(free_count, 100);
     EXPECT_GT(blocked, 100);
   }
+}
+
+// An unchanged map keeps its distance transform; a changed voxel rebuilds it, and counts.
+TEST(DistanceMap, RebuildsOnlyWhenTheObstaclesChange)
+{
+  std::unique_ptr<octomap::OcTree> tree = randomVoxels(0.1, 100, 4);
+  const Box3 query = box(0.0, 0.0, 0.0, 3.0, 3.0, 3.0);
+  DistanceMapOptions options;
+  DistanceMap map;
+  ASSERT_EQ(map.build(*tree, query, options), "");
+  EXPECT_FALSE(map.lastBuildReused());
+  const auto first = map.revision();
+  octomap::OcTree same(*tree);
+  same.updateNode(octomap::point3d(0.55f, 0.55f, 0.55f), false);  // a new free voxel: no obstacle changes
+  ASSERT_EQ(map.build(same, query, options), "");
+  EXPECT_TRUE(map.lastBuildReused());
+  EXPECT_EQ(map.revision(), first);
+  const Vec3 p{ 1.55, 1.55, 1.55 };
+  const bool was_free = map.isFree(p, 0.3);
+  octomap::OcTree changed(*tree);
+  addBox(&changed, Vec3{ 1.5, 1.5, 1.5 }, Vec3{ 1.6, 1.6, 1.6 }, true);
+  ASSERT_EQ(map.build(changed, query, options), "");
+  EXPECT_FALSE(map.lastBuildReused());
+  EXPECT_NE(map.revision(), first);
+  EXPECT_FALSE(map.isFree(p, 0.3));
+  EXPECT_EQ(test::bruteDistance(changed, p, 1.0), 0.0);
+  ASSERT_EQ(map.build(*tree, query, options), "");  // and back
+  EXPECT_FALSE(map.lastBuildReused());
+  EXPECT_EQ(map.isFree(p, 0.3), was_free);
 }
 
 TEST(DistanceMap, UnknownAsOccupied)

@@ -8,6 +8,7 @@
 
 #include "brute_force.h"
 #include "orchard_planner/planner.h"
+#include "orchard_planner/reference_path.h"
 #include "orchard_planner/synthetic_map.h"
 
 namespace orchard_planner
@@ -39,6 +40,21 @@ PlannerConfig testConfig()
   c.altitude_max = 3.5;
   c.bounds_margin = 0.0;
   return c;
+}
+
+/// Every planner, and RRTConnect once more without the clearance grid (OMPL alone).
+struct Case
+{
+  std::string planner;
+  double grid_cell;
+  std::string label() const { return planner + (grid_cell > 0.0 ? "" : " (no grid)"); }
+};
+std::vector<Case> everyPlanner()
+{
+  std::vector<Case> cases = { Case{ "RRTConnect", PlannerConfig().grid_cell } };
+  for (const std::string& name : plannerNames())
+    cases.push_back(Case{ name, 0.0 });
+  return cases;
 }
 
 double straight(const Pose& a, const Pose& b)
@@ -121,20 +137,21 @@ TEST(Planner, StraightLineInFreeSpace)
 {
   std::unique_ptr<octomap::OcTree> map = groundOnly();
   const Pose start{ 1.0, 1.0, 1.0, 0.0 }, goal{ 9.0, 8.0, 2.5, 1.0 };
-  for (const std::string& name : plannerNames())
+  for (const Case& c : everyPlanner())
   {
     PlannerConfig config = testConfig();
     config.try_direct = false;
-    config.planner = name;
-    config.time_limit = name == "RRTConnect" ? 1.0 : 0.3;
+    config.planner = c.planner;
+    config.grid_cell = c.grid_cell;
+    config.time_limit = c.planner == "RRTConnect" ? 1.0 : 0.3;
     Planner planner(config);
     ASSERT_EQ(planner.setMap(*map), "");
     const PlanResult r = planner.plan(start, goal);
-    ASSERT_TRUE(r.ok()) << name << ": " << r.message;
-    EXPECT_EQ(r.planner, name);
-    EXPECT_LE(r.length, 1.01 * straight(start, goal)) << name;
+    ASSERT_TRUE(r.ok()) << c.label() << ": " << r.message;
+    EXPECT_EQ(r.planner, c.grid_cell > 0.0 ? "grid" : c.planner);
+    EXPECT_LE(r.length, 1.01 * straight(start, goal)) << c.label();
     expectWellFormed(r, start, goal, config.interpolation_step);
-    EXPECT_TRUE(test::pathClear(*map, r.path, config.collisionRadius(), 0.05)) << name;
+    EXPECT_TRUE(test::pathClear(*map, r.path, config.collisionRadius(), 0.05)) << c.label();
   }
   Planner direct(testConfig());
   ASSERT_EQ(direct.setMap(*map), "");
@@ -149,10 +166,12 @@ TEST(Planner, WallWithGapIsPassedThroughTheGap)
 {
   std::unique_ptr<octomap::OcTree> map = wallWithGap();
   const Pose start{ 2.0, 2.0, 1.5, 0.0 }, goal{ 8.0, 8.0, 1.5, 0.0 };
-  for (const std::string& name : plannerNames())
+  for (const Case& c : everyPlanner())
   {
+    const std::string name = c.label();
     PlannerConfig config = testConfig();
-    config.planner = name;
+    config.planner = c.planner;
+    config.grid_cell = c.grid_cell;
     config.time_limit = 2.0;  // the optimising planners use all of it; generous for loaded machines
     Planner planner(config);
     ASSERT_EQ(planner.setMap(*map), "");
@@ -292,12 +311,14 @@ TEST(Planner, EveryPathCollisionFreeOnOrchard)
   spec.seed = 3;
   const Orchard orchard = makeOrchard(spec);
   std::mt19937 rng(17);
-  for (const std::string& name : plannerNames())
+  for (const Case& c : everyPlanner())
   {
+    const std::string name = c.label();
     PlannerConfig config;
-    config.planner = name;
+    config.planner = c.planner;
+    config.grid_cell = c.grid_cell;
     config.try_direct = false;
-    config.time_limit = name == "RRTConnect" ? 1.0 : 0.2;
+    config.time_limit = c.planner == "RRTConnect" ? 1.0 : 0.2;
     Planner planner(config);
     ASSERT_EQ(planner.setMap(*orchard.tree), "");
     const Box3& b = planner.bounds();
@@ -310,7 +331,7 @@ TEST(Planner, EveryPathCollisionFreeOnOrchard)
           return Pose{ p.x, p.y, p.z, 0.0 };
       }
     };
-    const int queries = name == "RRTConnect" ? 12 : 5;
+    const int queries = c.planner == "RRTConnect" ? 12 : 5;
     int solved = 0;
     for (int q = 0; q < queries; ++q)
     {
@@ -377,6 +398,50 @@ TEST(Planner, UnknownAsOccupiedKeepsToKnownSpace)
   r = planner.plan(Pose{ 1.0, 2.0, 1.5, 0.0 }, Pose{ 9.0, 6.0, 1.5, 0.0 });
   EXPECT_EQ(r.status, PlanStatus::GOAL_IN_COLLISION) << r.message;
   EXPECT_NE(r.message.find("unknown"), std::string::npos) << r.message;
+}
+
+// Lane changes on a synthetic orchard (the hops of a tour whose straight line is blocked): the
+// default pipeline's paths keep the collision radius (brute force over the octree's voxels) and
+// are at most 1.05 x a reference path (A* on a 0.1 m grid, shortcut: a valid path, so an upper
+// bound of the shortest); the reference itself is checked for collisions too.
+TEST(Planner, LaneChangesClearAndWithinFivePercentOfTheShortest)
+{
+  OrchardSpec spec;
+  spec.rows = 3;
+  spec.trees_per_row = 4;
+  spec.resolution = 0.1;
+  spec.seed = 5;
+  const Orchard orchard = makeOrchard(spec);
+  const PlannerConfig config;
+  Planner planner(config);
+  ASSERT_EQ(planner.setMap(*orchard.tree), "");
+  ReferencePath reference(planner, 0.1);
+  int checked = 0;
+  for (const TourWaypoint& from : orchard.collection)
+    for (const TourWaypoint& to : orchard.collection)
+    {
+      if (std::abs(from.lane - to.lane) != 2 || (from.id + to.id) % 3 != 0)  // a third of the pairs
+        continue;
+      const PlanResult r = planner.plan(from.pose, to.pose);
+      ASSERT_TRUE(r.ok()) << r.message;
+      EXPECT_EQ(r.planner, "grid") << r.message;
+      expectWellFormed(r, from.pose, to.pose, config.interpolation_step);
+      double worst = 0.0;
+      EXPECT_TRUE(test::pathClear(*orchard.tree, r.path, config.collisionRadius(), 0.02, &worst))
+          << "tree " << from.id << " -> " << to.id << ": closest approach " << worst;
+      std::vector<Vec3> shortest;
+      const double best = reference.length(Vec3{ from.pose.x, from.pose.y, from.pose.z },
+                                           Vec3{ to.pose.x, to.pose.y, to.pose.z }, &shortest);
+      ASSERT_TRUE(std::isfinite(best));
+      std::vector<Pose> reference_path;
+      for (const Vec3& v : shortest)
+        reference_path.push_back(Pose{ v.x, v.y, v.z, 0.0 });
+      EXPECT_TRUE(test::pathClear(*orchard.tree, reference_path, config.collisionRadius(), 0.02));
+      EXPECT_LE(r.length, 1.05 * best) << "tree " << from.id << " -> " << to.id << ": " << r.length << " m vs "
+                                        << best << " m";
+      ++checked;
+    }
+  EXPECT_GE(checked, 8);
 }
 
 }  // namespace orchard_planner
