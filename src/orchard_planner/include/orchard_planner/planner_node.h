@@ -2,6 +2,7 @@
 // (nh, private_nh) that converts messages and parameters and calls the core (planner.h).
 #pragma once
 
+#include <deque>
 #include <memory>
 #include <string>
 
@@ -31,16 +32,20 @@ private:
   bool planPath(orchard_msgs::PlanPath::Request& req, orchard_msgs::PlanPath::Response& res);
   /// Adopts the newest received map if it is due; false (and *why) when no map can be used.
   bool updateMap(std::string* why);
+  /// The newest pending message that reads as a map (malformed ones are logged and dropped);
+  /// nullptr, and *unchanged = true, when it holds the same bytes as the map in use.
+  std::unique_ptr<octomap::OcTree> takePendingMessage(bool* unchanged);
 
   ros::NodeHandle nh_, pnh_;
   std::string frame_id_;
   double min_rebuild_interval_ = 0.0;
   std::unique_ptr<Planner> planner_;
   std::unique_ptr<octomap::OcTree> pending_;  // map_file, not yet given to the planner
-  orchard_msgs::Octomap::ConstPtr pending_msg_;  // newest valid map message, read at the next request
+  std::deque<orchard_msgs::Octomap::ConstPtr> pending_msgs_;  // the newest messages, read at the next request
+  orchard_msgs::Octomap::ConstPtr adopted_msg_;                // the message of the map in use
   ros::WallTime last_rebuild_;
   bool has_map_ = false;
-  std::size_t maps_received_ = 0, maps_rejected_ = 0;
+  std::size_t maps_received_ = 0, maps_rejected_ = 0, maps_unchanged_ = 0;
   ros::Subscriber map_sub_;
   ros::ServiceServer plan_srv_;
   ros::Publisher path_pub_;

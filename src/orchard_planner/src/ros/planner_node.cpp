@@ -93,37 +93,60 @@ void PlannerNode::mapCallback(const orchard_msgs::Octomap::ConstPtr& msg)
                       msg->header.frame_id.c_str(), frame_id_.c_str());
     return;
   }
-  // Only the structure is checked here (fast); the tree is built at the next request, so a
-  // mapping node publishing every second costs nothing until a path is asked for.
-  const std::string why = checkOctomapMessage(msg->binary, msg->id, msg->resolution, msg->data);
-  if (!why.empty())
-  {
-    ++maps_rejected_;
-    ROS_WARN_THROTTLE(5.0, "[orchard_planner::PlannerNode::mapCallback] ignoring a malformed map (%zu rejected so far): %s",
-                      maps_rejected_, why.c_str());
-    return;
-  }
+  // Nothing is read here: the newest messages wait for the next request, so a mapping node
+  // publishing every second costs nothing until a path is asked for. Two are kept so that a
+  // malformed newest message does not hide a good one before it.
   ++maps_received_;
-  pending_msg_ = msg;
+  pending_msgs_.push_back(msg);
+  while (pending_msgs_.size() > 2)
+    pending_msgs_.pop_front();
   ROS_DEBUG_THROTTLE(5.0, "[orchard_planner::PlannerNode::mapCallback] %zu maps received", maps_received_);
+}
+
+std::unique_ptr<octomap::OcTree> PlannerNode::takePendingMessage(bool* unchanged)
+{
+  *unchanged = false;
+  while (!pending_msgs_.empty())
+  {
+    const orchard_msgs::Octomap::ConstPtr msg = pending_msgs_.back();
+    pending_msgs_.pop_back();
+    // The same bytes as the map in use: nothing to read or rebuild.
+    if (adopted_msg_ && msg->binary == adopted_msg_->binary && msg->id == adopted_msg_->id &&
+        msg->resolution == adopted_msg_->resolution && msg->data == adopted_msg_->data)
+    {
+      pending_msgs_.clear();
+      *unchanged = true;
+      return nullptr;
+    }
+    std::string error;
+    std::unique_ptr<octomap::OcTree> tree = octreeFromMessage(msg->binary, msg->id, msg->resolution, msg->data, &error);
+    if (tree)
+    {
+      pending_msgs_.clear();
+      adopted_msg_ = msg;
+      return tree;
+    }
+    ++maps_rejected_;
+    ROS_WARN_THROTTLE(5.0, "[orchard_planner::PlannerNode::updateMap] ignoring a malformed map (%zu rejected so far): %s",
+                      maps_rejected_, error.c_str());
+  }
+  return nullptr;
 }
 
 bool PlannerNode::updateMap(std::string* why)
 {
   const bool due = !has_map_ || (ros::WallTime::now() - last_rebuild_).toSec() >= min_rebuild_interval_;
-  if (pending_msg_ && due)
+  if (!pending_msgs_.empty() && due)
   {
-    std::string error;
-    pending_ = octreeFromMessage(pending_msg_->binary, pending_msg_->id, pending_msg_->resolution, pending_msg_->data,
-                                 &error);
-    pending_msg_.reset();
-    if (!pending_)
-      ROS_WARN("[orchard_planner::PlannerNode::updateMap] map message unreadable: %s", error.c_str());
+    bool unchanged = false;
+    pending_ = takePendingMessage(&unchanged);
+    if (unchanged)
+      ++maps_unchanged_;
   }
   if (pending_ && due)
   {
-    const std::string error = planner_->setMap(*pending_);
     const std::size_t nodes = pending_->size();
+    const std::string error = planner_->setMap(std::move(pending_));
     pending_.reset();
     last_rebuild_ = ros::WallTime::now();
     if (!error.empty())
@@ -142,9 +165,11 @@ bool PlannerNode::updateMap(std::string* why)
       const Box3& b = planner_->bounds();
       const DistanceMap& d = planner_->distanceMap();
       ROS_INFO("[orchard_planner::PlannerNode::updateMap] new map: %zu nodes, bounds x [%.2f, %.2f] y [%.2f, %.2f] "
-               "z [%.2f, %.2f] m, distance map %zu cells at %.3f m (coarsening %d) in %.2f s",
+               "z [%.2f, %.2f] m, distance map %zu cells at %.3f m (coarsening %d) %s in %.2f s; %zu maps received, "
+               "%zu identical to the one in use",
                nodes, b.min.x, b.max.x, b.min.y, b.max.y, b.min.z, b.max.z, d.cells(), d.resolution(), d.coarsening(),
-               d.buildSeconds());
+               d.lastBuildReused() ? "kept (same obstacles)" : "rebuilt", d.buildSeconds(), maps_received_,
+               maps_unchanged_);
     }
   }
   if (!has_map_)
