@@ -2,13 +2,17 @@
 // fixed maps, fixed random queries, success rate and statistics), and the data-collection tours
 // of the default world (3 x 5 trees) and a large one (10 x 30 trees).
 //
-// Figures: per planner, success rate, planning time per query / segment (mean, median, 95th
-// percentile), path length relative to the straight line (a lower bound) and to a reference
-// path (A* on a 0.1 m grid of valid states, then shortcut: an upper bound of the shortest
-// path); ratios against RRTConnect (the default) measured in the same run.
-// Targets: median time per segment <= 50 ms, length / reference <= 1.10.
+// Figures: lane changes (waypoints one lane apart, straight line blocked) with the default
+// pipeline (clearance grid), the previous default (grid_cell 0: OMPL RRTConnect x attempts),
+// plain OMPL RRTConnect + simplifySolution and BIT* for 1 s, length against the shortest path
+// found for each pair; per planner, success rate, planning time per query / segment (mean,
+// median, 95th percentile), path length relative to the straight line (a lower bound) and to a
+// reference path (reference_path.h: A* on a 0.1 m grid, then shortcut: a valid path, an upper
+// bound of the shortest); time ratios against a baseline measured in the same run.
+// Targets: lane changes <= 10 ms median and <= 1.05 x the shortest found.
 //
-// Usage: bench_planner [--quick]   (--quick: fewer queries, no large world)
+// Usage: bench_planner [--quick] [--lanes]   (--quick: fewer queries, no large world; --lanes:
+// the lane changes only)
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -252,6 +256,27 @@ PlanResult plainRrtConnect(const Planner& planner, const Pose& a, const Pose& b,
   return r;
 }
 
+/// A new map message in the node: setMap with the same obstacles (the distance transform is kept)
+/// and with one more occupied voxel (rebuilt), wall and CPU time of each.
+void mapUpdates(World& w)
+{
+  Planner& planner = *w.planner;
+  std::printf("\n[bench_planner] %s: map updates (Planner::setMap, as the node on a new map message)\n", w.name.c_str());
+  for (int changed = 0; changed < 2; ++changed)
+  {
+    std::unique_ptr<octomap::OcTree> copy(new octomap::OcTree(*w.orchard.tree));
+    if (changed)
+      copy->updateNode(octomap::point3d(1.0f, 2.0f, 3.0f), true);
+    const double c0 = cpuSeconds();
+    const Clock::time_point t0 = Clock::now();
+    planner.setMap(std::move(copy));
+    std::printf("  %-34s %7.3f s wall, %7.3f s CPU (distance map %s, %.3f s)\n",
+                changed ? "one voxel more:" : "same obstacles:", since(t0), cpuSeconds() - c0,
+                planner.distanceMap().lastBuildReused() ? "kept" : "rebuilt", planner.distanceMap().buildSeconds());
+  }
+  planner.setMap(*w.orchard.tree);
+}
+
 /// Lane changes: pairs of data-collection waypoints in different lanes whose straight line is
 /// blocked (the hops of a tour that need a planner), `n` of them drawn at random. Methods: the
 /// default pipeline (clearance grid), the previous default (grid_cell 0: RRTConnect x attempts,
@@ -325,10 +350,6 @@ void laneChanges(World& w, int n)
       ++ok;
       length.push_back(r.length);
       ratio.push_back(r.length / best[q]);
-      if (getenv("BENCH_DEBUG") && r.length / best[q] > 1.04)
-        std::printf("    %s pair %zu: (%.2f %.2f %.2f) -> (%.2f %.2f %.2f) %.2f m vs %.2f m, %s\n", methods[m].name.c_str(), q,
-                    pairs[q].first.x, pairs[q].first.y, pairs[q].first.z, pairs[q].second.x, pairs[q].second.y,
-                    pairs[q].second.z, r.length, best[q], r.planner.c_str());
     }
     const double median = percentile(time, 0.5);
     if (m == 0)
@@ -448,7 +469,8 @@ int main(int argc, char** argv)
 
   OrchardSpec small;  // the default world of DESIGN.md / sim.launch: 3 rows x 5 trees, 4 m x 1.5 m
   World world = makeWorld("default", small, config);
-  laneChanges(world, quick ? 30 : 30);
+  mapUpdates(world);
+  laneChanges(world, quick ? 8 : 30);
   if (!lanes_only)
   {
     randomQueries(world, quick ? 6 : 20, 0.5);
@@ -462,6 +484,7 @@ int main(int argc, char** argv)
     large.trees_per_row = 30;
     large.seed = 2;
     World big = makeWorld("large", large, config);
+    mapUpdates(big);
     laneChanges(big, 20);
     if (!lanes_only)
     {

@@ -24,6 +24,10 @@ local_margin: 3.0            # (double, m, [0, 1000]) every other RRTConnect att
 range: 0.0                   # (double, m, [0, 1000]) RRT extension length; 0 = OMPL's default
                              #   (0.2 x the longest side of the bounds)
 try_direct: true             # (bool) try the straight segment start -> goal before planning
+grid_cell: 0.2               # (double, m, 0 or [0.05, 2]) RRTConnect's hops whose straight line is
+                             #   blocked (lane changes) first search a grid of this cell size over the
+                             #   distance map (A*, then pulled taut); OMPL runs only when it finds no
+                             #   path; 0 = always OMPL (the paper's section 4.4 used MoveIt's OMPL alone)
 simplify: true               # (bool) OMPL PathSimplifier: shortcuts, vertex reduction, B-spline smoothing
 simplify_time: 0.1           # (double, s, (0, 60]) time given to each simplification
 
@@ -38,12 +42,13 @@ bounds_margin: 1.0           # (double, m, [0, 100]) how far beyond the mapped e
 
 # --- collision checking -----------------------------------------------------------------------
 motion_check_fraction: 0.5   # (double, (0, 0.5]) motion check step as a fraction of the voxel size
-max_distance_map_cells: 20000000  # (int, [1e4, 2e9]) distance map cell budget (28 bytes each): a larger
+max_distance_map_cells: 20000000  # (int, [1e4, 2e9]) distance map cell budget (4 bytes + 1 bit each): a larger
                              #   planning volume is checked on a 2x, 4x, ... coarser, conservative map
 
 # --- node -------------------------------------------------------------------------------------
 frame_id: map                # (string) frame of the map, of requests (empty = this) and of the paths
 map_file: ""                 # (string) .bt / .ot map loaded at start; "" = wait for octomap_binary
 min_rebuild_interval: 0.0    # (double, s, >= 0) a newer map from octomap_binary replaces the planner's
-                             #   at most this often (each replacement rebuilds the distance map,
-                             #   about 0.5 s for the default world); 0 = always the newest map
+                             #   at most this often (a replacement reads the map and rebuilds the
+                             #   distance map unless its obstacles are unchanged: a few tenths of a
+                             #   second for the default world); 0 = always the newest map

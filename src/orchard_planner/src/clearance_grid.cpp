@@ -17,6 +17,12 @@ double distance(const Vec3& a, const Vec3& b)
   return std::sqrt(dx * dx + dy * dy + dz * dz);
 }
 
+// Weighted A*: the heuristic counts this many times the straight distance, so the search dives
+// towards the goal instead of flooding a long lane; its grid path is at most this factor longer,
+// and pulling it taut takes that back. Measured in bench_planner on the 10 x 30 world: 1.0 gave a
+// median of 14 ms, 1.1 5 ms at the same length (1.011 x the best), 1.2 2 ms at 1.017 x (max 1.064).
+constexpr float kHeuristicWeight = 1.1f;
+
 struct Step
 {
   long offset;
@@ -143,7 +149,7 @@ bool ClearanceGrid::search(const Vec3& start, const Vec3& goal, const SegmentFre
   } reset{ cost, touched };
   typedef std::pair<float, std::size_t> Item;
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
-  auto heuristic = [&](std::size_t id) { return static_cast<float>(distance(centre(id), goal)); };
+  auto heuristic = [&](std::size_t id) { return kHeuristicWeight * static_cast<float>(distance(centre(id), goal)); };
   for (const auto& s : sources)
     if (s.second < cost[s.first])
     {
@@ -173,8 +179,9 @@ bool ClearanceGrid::search(const Vec3& start, const Vec3& goal, const SegmentFre
     {
       const std::size_t v = static_cast<std::size_t>(static_cast<long>(u) + s.offset);
       const float cv = cu + s.cost;
-      // Every point of the step is at least (spare_u + spare_v - length) / 2 beyond the radius.
-      if (spare_[v] + spare_[u] <= s.cost || cost[v] <= cv)
+      // Every point of the step is at least (spare_u + spare_v - length) / 2 beyond the radius
+      // (a blocked cell, or the padding, has no spare: its clearance bound says nothing).
+      if (spare_[v] <= 0.0f || spare_[v] + spare_[u] <= s.cost || cost[v] <= cv)
         continue;
       if (cost[v] == inf)
         touched.push_back(v);

@@ -5,10 +5,10 @@
 // the grid finds the shortest of them at the grid's resolution, and the planner then pulls it
 // taut with exact segment checks.
 //
-// A cell is free when the distance map's clearance lower bound at its centre exceeds the
-// collision radius plus half the longest step between neighbours (cell * sqrt(3) / 2): every point
-// of a step between two free cells is then within that half step of one of them, so the whole
-// step is collision-free (triangle inequality); no segment is checked during the search. Start
+// Each cell holds the distance map's clearance lower bound at its centre minus the collision
+// radius (its spare). A step of length L between two cells is taken when their spares add up to
+// more than L: every point of the step is then at least (spare_u + spare_v - L) / 2 beyond the
+// radius (triangle inequality from both ends), so no segment is checked during the search. Start
 // and goal connect to nearby free cells through segments checked by the caller's function.
 // ROS-free.
 #pragma once
@@ -30,16 +30,17 @@ public:
   /// Straight-segment check for the connections of start and goal to the grid.
   using SegmentFree = std::function<bool(const Vec3&, const Vec3&)>;
 
-  /// Marks the free cells of a grid of `cell` (m) over `bounds` (cell centres from bounds.min on,
-  /// inside the bounds) for a sphere of `radius`. The distance map must be built with a radius
-  /// of at least radius + margin() (else no cell is free where its clearance is capped).
+  /// The spares of a grid of `cell` (m) over `bounds` (cell centres from bounds.min on, inside
+  /// the bounds) for a sphere of `radius`. Build the distance map with a radius of at least
+  /// radius + margin(cell): its distances are capped above that, and a diagonal step needs spares
+  /// of margin(cell) on average.
   void build(const DistanceMap& map, const Box3& bounds, double cell, double radius);
   bool ready() const { return !spare_.empty(); }
-  /// Extra clearance a free cell has beyond the collision radius: cell * sqrt(3) / 2 (m).
+  /// Half the longest step between neighbours: cell * sqrt(3) / 2 (m).
   static double margin(double cell);
 
-  /// Shortest grid path start -> goal (26-connected, step costs = their lengths, Euclidean
-  /// heuristic): start, cell centres, goal; false when start or goal has no free cell in sight
+  /// Grid path start -> goal (26-connected, step costs = their lengths, weighted A* with 1.1 x the
+  /// Euclidean distance: at most 1.1 x the shortest on the grid): start, cell centres, goal; false when start or goal has no free cell in sight
   /// within `connect_cells` cells or no grid path joins them.
   bool search(const Vec3& start, const Vec3& goal, const SegmentFree& segment_free, std::vector<Vec3>* path) const;
 

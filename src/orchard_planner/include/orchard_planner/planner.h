@@ -8,9 +8,10 @@
 // Motions: checked along the segment at steps of at most motion_check_fraction * voxel; where the
 // distance map certifies a larger free ball around a checked point, the next check is at the
 // edge of that ball (the segment between is free by the triangle inequality).
-// Planners: RRTConnect (default: up to `attempts` runs, every other one inside a window around start
-// and goal, each simplified and pulled taut, the shortest kept), RRT*, Informed RRT*, BIT* (one run
-// for the whole time limit); a free straight segment is taken as it is (try_direct).
+// Planners: RRTConnect (default: first A* on the clearance grid, pulled taut and its corners
+// relaxed; only when that finds no path up to `attempts` OMPL runs, every other one inside a window
+// around start and goal, each simplified and pulled taut, the shortest kept), RRT*, Informed RRT*,
+// BIT* (one run for the whole time limit); a free straight segment is taken as it is (try_direct).
 // Every solution is re-checked densely (every step of at most that size, no skipping) before it
 // is returned; a path that fails is refused, never returned.
 // ROS-free: plain structs in and out, errors as status + text.
