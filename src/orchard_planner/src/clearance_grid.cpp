@@ -28,6 +28,31 @@ struct Step
   long offset;
   float cost;
 };
+/// Sets the touched costs back to infinity when a search ends.
+struct ResetOnExit
+{
+  std::vector<float>& cost;
+  std::vector<std::size_t>& touched;
+  ~ResetOnExit()
+  {
+    for (std::size_t id : touched)
+      cost[id] = std::numeric_limits<float>::infinity();
+    touched.clear();
+  }
+};
+
+/// The 26 neighbours' index offsets in a grid of `dims` and the lengths of the steps to them.
+std::vector<Step> neighbourSteps(const int* dims, double cell)
+{
+  std::vector<Step> steps;
+  for (int dk = -1; dk <= 1; ++dk)
+    for (int dj = -1; dj <= 1; ++dj)
+      for (int di = -1; di <= 1; ++di)
+        if (di || dj || dk)
+          steps.push_back(Step{ (static_cast<long>(dk) * dims[1] + dj) * dims[0] + di,
+                                static_cast<float>(cell * std::sqrt(static_cast<double>(di * di + dj * dj + dk * dk))) });
+  return steps;
+}
 }  // namespace
 
 double ClearanceGrid::margin(double cell)
@@ -117,13 +142,7 @@ bool ClearanceGrid::search(const Vec3& start, const Vec3& goal, const SegmentFre
     return false;
   std::unordered_map<std::size_t, float> to_goal(targets.begin(), targets.end());
 
-  std::vector<Step> steps;
-  for (int dk = -1; dk <= 1; ++dk)
-    for (int dj = -1; dj <= 1; ++dj)
-      for (int di = -1; di <= 1; ++di)
-        if (di || dj || dk)
-          steps.push_back(Step{ (static_cast<long>(dk) * dims_[1] + dj) * dims_[0] + di,
-                                static_cast<float>(cell_ * std::sqrt(static_cast<double>(di * di + dj * dj + dk * dk))) });
+  const std::vector<Step> steps = neighbourSteps(dims_, cell_);
   const float inf = std::numeric_limits<float>::infinity();
   // Costs and parents live in arrays of the grid's size, reused between searches and reset
   // through the list of cells touched (a fresh array per search would cost more than the search).
@@ -136,17 +155,7 @@ bool ClearanceGrid::search(const Vec3& start, const Vec3& goal, const SegmentFre
     cost.assign(spare_.size(), inf);
     parent.assign(spare_.size(), -1);
   }
-  struct Reset
-  {
-    std::vector<float>& cost;
-    std::vector<std::size_t>& touched;
-    ~Reset()
-    {
-      for (std::size_t id : touched)
-        cost[id] = std::numeric_limits<float>::infinity();
-      touched.clear();
-    }
-  } reset{ cost, touched };
+  const ResetOnExit reset{ cost, touched };
   typedef std::pair<float, std::size_t> Item;
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
   auto heuristic = [&](std::size_t id) { return kHeuristicWeight * static_cast<float>(distance(centre(id), goal)); };
