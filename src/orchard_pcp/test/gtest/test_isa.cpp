@@ -111,12 +111,15 @@ TEST(Isa, ActiveOneIsTheChoiceAtStart) {
 }
 
 // test_pcp_core_portable runs the whole binary with ORCHARD_PCP_ISA=baseline: every stage test
-// then checks the portable path.
+// then checks the portable path; without it, the start picks the best the CPU has.
 TEST(Isa, EnvironmentForcesThePortablePath) {
   const char* env = std::getenv("ORCHARD_PCP_ISA");
-  if (env == nullptr || std::string(env) != "baseline") GTEST_SKIP() << "ORCHARD_PCP_ISA=baseline not set";
-  EXPECT_EQ(activeIsa(), Isa::kBaseline);
-  EXPECT_STREQ(kernels().name, "baseline");
+  if (env != nullptr && std::string(env) == "baseline") {
+    EXPECT_EQ(activeIsa(), Isa::kBaseline);
+    EXPECT_STREQ(kernels().name, "baseline");
+  } else if (env == nullptr) {
+    EXPECT_EQ(activeIsa(), isaAvailable(Isa::kAvx2) ? Isa::kAvx2 : Isa::kBaseline);
+  }
 }
 
 TEST(IsaKernels, DistanceSelectionAndSumsSameBits) {
