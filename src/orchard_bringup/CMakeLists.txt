@@ -11,9 +11,7 @@ install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   # pytest unit tests and rostests registered: `catkin_make run_tests` runs what `make test` runs.
-  set(PYTEST_XML ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-unit.xml)
-  catkin_run_tests_target(pytest unit pytest-unit.xml COMMAND
-    "${PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider --junitxml=${PYTEST_XML} ${PROJECT_SOURCE_DIR}/test/unit")
+  orchard_add_pytest(test/unit)
   find_package(rostest REQUIRED)
   add_rostest(test/integration/fusion.test)
   add_rostest(test/integration/mission.test)

@@ -84,9 +84,7 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_cloud_conversion test/gtest/test_cloud_conversion.cpp)
   target_link_libraries(test_cloud_conversion orchard_mapping_ros)
   # pytest unit tests and rostests registered: `catkin_make run_tests` runs what `make test` runs.
-  set(PYTEST_XML ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-unit.xml)
-  catkin_run_tests_target(pytest unit pytest-unit.xml COMMAND
-    "${PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider --junitxml=${PYTEST_XML} ${PROJECT_SOURCE_DIR}/test/unit")
+  orchard_add_pytest(test/unit)
   find_package(rostest REQUIRED)
   add_rostest(test/map_products.test)
   add_rostest(test/scout_and_map.test)

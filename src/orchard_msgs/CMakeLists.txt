@@ -12,4 +12,4 @@ add_service_files(FILES
 add_action_files(FILES FlyTo.action)
 generate_messages(DEPENDENCIES ${MSG_DEPS})
 
-catkin_package(CATKIN_DEPENDS message_runtime ${MSG_DEPS})
+catkin_package(CATKIN_DEPENDS message_runtime ${MSG_DEPS} CFG_EXTRAS orchard_testing.cmake)

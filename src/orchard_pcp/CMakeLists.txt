@@ -118,9 +118,7 @@ if(CATKIN_ENABLE_TESTING)
     ORCHARD_PCP_FAST_CONFIG="${PROJECT_SOURCE_DIR}/config/pcp_fast.yaml"
     ORCHARD_PCP_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
   # pytest unit tests and rostests registered: `catkin_make run_tests` runs what `make test` runs.
-  set(PYTEST_XML ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-unit.xml)
-  catkin_run_tests_target(pytest unit pytest-unit.xml COMMAND
-    "${PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider --junitxml=${PYTEST_XML} ${PROJECT_SOURCE_DIR}/test/unit")
+  orchard_add_pytest(test/unit)
   find_package(rostest REQUIRED)
   add_rostest(test/integration/pcp_bag.test)
   add_rostest(test/integration/pcp_depth.test)

@@ -42,9 +42,7 @@ if(CATKIN_ENABLE_TESTING)
     set_target_properties(orchard_render_test PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
   endif()
   # pytest unit tests and rostests registered: `catkin_make run_tests` runs what `make test` runs.
-  set(PYTEST_XML ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-unit.xml)
-  catkin_run_tests_target(pytest unit pytest-unit.xml COMMAND
-    "${PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider --junitxml=${PYTEST_XML} ${PROJECT_SOURCE_DIR}/test/unit")
+  orchard_add_pytest(test/unit)
   find_package(rostest REQUIRED)
   add_rostest(test/integration/sim_topics.test)
 endif()

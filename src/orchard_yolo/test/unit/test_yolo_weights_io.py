@@ -50,13 +50,19 @@ def test_write_read_identical_outputs(tiny, tmp_path):
     assert torch.equal(_out(tiny), _out(load_model("yolov3-tiny", p)))
 
 
-def test_old_header_with_int32_seen(tiny, tmp_path):
-    p = str(tmp_path / "t.weights")
-    dw.write_darknet_weights(tiny, p)
+def _with_header(model, tmp_path, header, name, drop_values=0):
+    """A .weights file of ``model``'s values (less the last ``drop_values``) after ``header``."""
+    p = str(tmp_path / "ours.weights")
+    dw.write_darknet_weights(model, p)
     body = open(p, "rb").read()[20:]
-    old = str(tmp_path / "old.weights")
-    with open(old, "wb") as f:
-        f.write(struct.pack("<3ii", 0, 1, 0, 777) + body)       # version 0.1: 4-byte seen
+    out = str(tmp_path / name)
+    with open(out, "wb") as f:
+        f.write(header + (body[:-4 * drop_values] if drop_values else body))
+    return out
+
+
+def test_old_header_with_int32_seen(tiny, tmp_path):
+    old = _with_header(tiny, tmp_path, struct.pack("<3ii", 0, 1, 0, 777), "old.weights")  # 0.1: 4-byte seen
     m2 = build_model("yolov3-tiny")
     h = dw.load_darknet_weights(m2, old)
     assert (h.minor, h.seen, h.header_bytes) == (1, 777, 16)
@@ -65,18 +71,14 @@ def test_old_header_with_int32_seen(tiny, tmp_path):
 
 def test_pytorchyolo_20_byte_header_of_version_0_0(tiny, tmp_path):
     """PyTorch-YOLOv3's save_darknet_weights: np.array([0, 0, 0, seen, 0], int32), then the values."""
-    p = str(tmp_path / "t.weights")
-    dw.write_darknet_weights(tiny, p)
-    body = open(p, "rb").read()[20:]
-    theirs = str(tmp_path / "pytorchyolo.weights")
-    with open(theirs, "wb") as f:
-        f.write(struct.pack("<5i", 0, 0, 0, 4242, 0) + body)
+    header = struct.pack("<5i", 0, 0, 0, 4242, 0)
+    theirs = _with_header(tiny, tmp_path, header, "pytorchyolo.weights")
     m2 = build_model("yolov3-tiny")
     h = dw.load_darknet_weights(m2, theirs)
     assert (h.major, h.minor, h.seen, h.header_bytes) == (0, 0, 4242, 20)
     assert torch.equal(_out(tiny), _out(m2))
-    with open(theirs, "wb") as f:          # two values short (one short reads as a 16-byte header)
-        f.write(struct.pack("<5i", 0, 0, 0, 4242, 0) + body[:-8])
+    # two values short (one short reads as a 16-byte header): still refused
+    theirs = _with_header(tiny, tmp_path, header, "short.weights", drop_values=2)
     with pytest.raises(dw.WeightsError):
         dw.load_darknet_weights(build_model("yolov3-tiny"), theirs)
 
