@@ -30,6 +30,7 @@ import numpy as np  # noqa: E402
 from orchard_sim import camera_model as cm  # noqa: E402
 from orchard_sim import frame_truth, mesh, native, orchard  # noqa: E402
 from orchard_sim.depth_noise import apply_depth_noise, coloured_cloud  # noqa: E402
+from orchard_sim.frame_memory import keep_freed_frames  # noqa: E402
 from orchard_sim.lighting import lighting_for_day  # noqa: E402
 from orchard_sim.raster import RasterRenderer  # noqa: E402
 from orchard_sim.renderer import Renderer  # noqa: E402
@@ -68,6 +69,7 @@ def stage_times(renderer, world, m, index, cfg, pose, di, ci, repeat):
 def main():
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
+    keep_freed_frames()     # as make_renderer does for the simulator, for both renderers
     world = orchard.generate_world()
     m = mesh.build_mesh(world)
     cfg = cm.CameraConfig()

@@ -15,6 +15,7 @@ import ctypes
 import numpy as np
 
 from .depth_noise import apply_depth_noise, noise_reach
+from .frame_memory import keep_freed_frames
 from .native import NativeUnavailable as RasterUnavailable
 from .native import library
 from .renderer import OWNER_SKY, View
@@ -121,6 +122,7 @@ def make_renderer(mesh, lighting, backend="auto", log=None, **kwargs):
     from .renderer import Renderer
     if backend not in BACKENDS:
         raise ValueError("renderer backend must be one of %s, not %r" % (", ".join(BACKENDS), backend))
+    keep_freed_frames()
     if backend == "raycast":
         return Renderer(mesh, lighting, **kwargs)
     try:
