@@ -1,7 +1,7 @@
-"""CPU seconds per node from /proc."""
+"""CPU seconds and peak memory per node from /proc."""
 import os
 
-from orchard_bringup.mission.node_cpu import cpu_by_node, process_cpu_seconds
+from orchard_bringup.mission.node_cpu import cpu_by_node, peak_rss_by_node, process_cpu_seconds, process_peak_rss_mb
 
 
 def test_this_process_has_used_some_cpu_and_a_missing_one_none():
@@ -24,3 +24,16 @@ def test_nodes_of_one_process_are_counted_once():
     out = cpu_by_node({"/a_manager": pid, "/b_nodelet": pid, "/gone": 2 ** 30})
     assert isinstance(out["/a_manager"], float) and out["/b_nodelet"] == "in /a_manager"
     assert "/gone" not in out
+
+
+def test_peak_memory_of_this_process_and_of_a_fake_status(tmp_path):
+    assert process_peak_rss_mb(os.getpid()) > 1.0            # a Python interpreter holds megabytes
+    assert process_peak_rss_mb(2 ** 30) is None
+    (tmp_path / "7").mkdir()
+    (tmp_path / "7" / "status").write_text("Name:\tsim\nVmPeak:\t 900000 kB\nVmHWM:\t  204800 kB\n")
+    assert process_peak_rss_mb(7, proc=str(tmp_path)) == 200.0
+    (tmp_path / "8").mkdir()
+    (tmp_path / "8" / "status").write_text("Name:\tkernel thread\n")
+    assert process_peak_rss_mb(8, proc=str(tmp_path)) is None
+    out = peak_rss_by_node({"/sim": 7, "/sim_nodelet": 7}, proc=str(tmp_path))
+    assert out == {"/sim": 200.0, "/sim_nodelet": "in /sim"}

@@ -313,12 +313,12 @@ class MissionExecutive:
     def _finalise_times(self):
         rec = self.record
         rec.wall_time_s = time.monotonic() - self.wall_start
-        node_cpu = getattr(self.ports, "node_cpu", None)
-        if node_cpu is not None:
+        node_resources = getattr(self.ports, "node_resources", None)
+        if node_resources is not None:
             try:
-                rec.cpu_s = node_cpu()
+                rec.cpu_s, rec.peak_rss_mb = node_resources()
             except Exception as exc:  # a figure, never a reason to lose the record
-                self._event("CPU per node not measured: %s" % exc)
+                self._event("CPU and memory per node not measured: %s" % exc)
         now = self._now()
         if now is not None and self.sim_start is not None:
             rec.sim_time_s = now - self.sim_start

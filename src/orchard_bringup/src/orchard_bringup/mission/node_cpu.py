@@ -1,7 +1,7 @@
-"""CPU seconds each process of the mission has used, from /proc (ROS-free).
+"""CPU seconds and peak memory of each process of the mission, from /proc (ROS-free).
 
-The mission reports them per node beside the real-time factor (mission.json `mission.cpu_s`),
-so that where the machine's time goes is measured in the same run.
+The mission reports them per node beside the real-time factor (mission.json `mission.cpu_s`,
+`mission.peak_rss_mb`), so that where the machine's time and memory go is measured in the same run.
 """
 import os
 
@@ -25,8 +25,21 @@ def process_cpu_seconds(pid, proc="/proc"):
     return (utime + stime) / float(_CLK_TCK)
 
 
-def cpu_by_node(pids, proc="/proc"):
-    """{node: CPU seconds} of {node: pid}; nodes sharing a process (nodelets) share its figure once,
+def process_peak_rss_mb(pid, proc="/proc"):
+    """The largest resident memory process ``pid`` has had so far (VmHWM), in MiB, or None when it
+    is gone or /proc cannot be read."""
+    try:
+        with open(os.path.join(proc, str(int(pid)), "status")) as f:
+            for line in f:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) / 1024.0     # kB
+    except (OSError, ValueError, IndexError):
+        return None
+    return None
+
+
+def _by_node(pids, figure, proc):
+    """{node: figure(pid)} of {node: pid}; nodes sharing a process (nodelets) share its figure once,
     under the first name, and the others list that name."""
     out, seen = {}, {}
     for name in sorted(pids):
@@ -34,8 +47,18 @@ def cpu_by_node(pids, proc="/proc"):
         if pid in seen:
             out[name] = "in %s" % seen[pid]
             continue
-        seconds = process_cpu_seconds(pid, proc)
-        if seconds is not None:
-            out[name] = round(seconds, 2)
+        value = figure(pid, proc)
+        if value is not None:
+            out[name] = round(value, 2)
             seen[pid] = name
     return out
+
+
+def cpu_by_node(pids, proc="/proc"):
+    """{node: CPU seconds} of {node: pid} (see _by_node for nodelets)."""
+    return _by_node(pids, process_cpu_seconds, proc)
+
+
+def peak_rss_by_node(pids, proc="/proc"):
+    """{node: peak resident MiB} of {node: pid} (see _by_node for nodelets)."""
+    return _by_node(pids, process_peak_rss_mb, proc)

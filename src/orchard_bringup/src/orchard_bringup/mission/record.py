@@ -75,6 +75,7 @@ class MissionRecord:
         self.wall_time_s = None
         self.sim_time_s = None
         self.cpu_s = {}               # node -> CPU seconds at the end (or "in NODE" when it shares its process)
+        self.peak_rss_mb = {}         # node -> largest resident MiB it had (or "in NODE", as cpu_s)
         self.files = {}
         self.localisation = None
         self.events = []          # (sim s, text): faults and decisions, in order
@@ -129,6 +130,7 @@ class MissionRecord:
                 "cpu_s": dict(self.cpu_s),
                 "cpu_s_per_sim_s": {k: v / self.sim_time_s for k, v in self.cpu_s.items()
                                     if isinstance(v, float) and self.sim_time_s},
+                "peak_rss_mb": dict(self.peak_rss_mb),
                 "path_length_m": dict(self.path_length),
                 "planning": {"segments": self.segments, "planned": self.planned, "retries": self.retries,
                              "median_ms": _percentile(ms, 50), "p95_ms": _percentile(ms, 95),

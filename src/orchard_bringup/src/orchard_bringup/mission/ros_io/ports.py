@@ -68,12 +68,13 @@ class RosPorts:
     def world(self):
         return {k: rospy.get_param("/orchard_sim/world/" + k, None) for k in WORLD_KEYS}
 
-    def node_cpu(self):
-        """{node: CPU seconds} of every node of this master that runs on this machine."""
+    def node_resources(self):
+        """({node: CPU seconds}, {node: peak resident MiB}) of every node of this master that runs
+        on this machine."""
         import xmlrpc.client
 
         import rosnode
-        from orchard_bringup.mission.node_cpu import cpu_by_node
+        from orchard_bringup.mission.node_cpu import cpu_by_node, peak_rss_by_node
         pids = {}
         for name in rosnode.get_node_names():
             try:
@@ -85,7 +86,7 @@ class RosPorts:
                     pids[name] = int(pid)
             except Exception:  # a node gone or on another machine: not counted
                 continue
-        return cpu_by_node(pids)
+        return cpu_by_node(pids), peak_rss_by_node(pids)
 
     def truth(self):
         return [{"id": int(t.id), "row": int(t.row), "x": t.position.x, "y": t.position.y, "height": t.height,
