@@ -8,6 +8,7 @@
 
   <buildtool_depend>catkin</buildtool_depend>
   <depend>orchard_msgs</depend>
+  <depend>orchard_plumbing</depend>
   <depend>orchard_sim</depend>
   <depend>rospy</depend>
   <depend>actionlib</depend>

@@ -10,7 +10,7 @@ add_compile_options(-Wall -Wextra)
 
 # One dependency list for find_package and catkin_package (octomap_server's CMakeLists.txt).
 set(PACKAGE_DEPENDENCIES
-  geometry_msgs nav_msgs nodelet orchard_msgs pluginlib roscpp sensor_msgs std_msgs tf2 tf2_ros
+  geometry_msgs nav_msgs nodelet orchard_msgs orchard_plumbing pluginlib roscpp sensor_msgs std_msgs tf2 tf2_ros
   visualization_msgs)
 find_package(catkin REQUIRED COMPONENTS ${PACKAGE_DEPENDENCIES})
 find_package(octomap REQUIRED)

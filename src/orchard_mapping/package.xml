@@ -14,6 +14,7 @@
   <depend>nav_msgs</depend>
   <depend>nodelet</depend>
   <depend>orchard_msgs</depend>
+  <depend>orchard_plumbing</depend>
   <depend>pluginlib</depend>
   <depend>roscpp</depend>
   <depend>sensor_msgs</depend>

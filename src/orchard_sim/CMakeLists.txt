@@ -1,8 +1,8 @@
 cmake_minimum_required(VERSION 3.10)
 project(orchard_sim)
-find_package(catkin REQUIRED COMPONENTS orchard_msgs rospy)
+find_package(catkin REQUIRED COMPONENTS orchard_msgs orchard_plumbing rospy)
 catkin_python_setup()
-catkin_package(CATKIN_DEPENDS orchard_msgs rospy LIBRARIES orchard_render)
+catkin_package(CATKIN_DEPENDS orchard_msgs orchard_plumbing rospy LIBRARIES orchard_render)
 include_directories(${catkin_INCLUDE_DIRS})
 
 # The simulated D435i's rasteriser: ROS-free C++ (render/), loaded by orchard_sim/raster.py.

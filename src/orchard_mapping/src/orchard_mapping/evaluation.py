@@ -22,7 +22,7 @@ from typing import List, Optional
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from orchard_sim import atomic_io
+from orchard_plumbing import atomic_io
 
 
 @dataclass
@@ -127,7 +127,7 @@ def meets_paper(result, max_deviation=0.05):
 
 # --- files ------------------------------------------------------------------------------------
 def _atomic_write(path, write):
-    """Text written by write(file) lands in path atomically (orchard_sim.atomic_io)."""
+    """Text written by write(file) lands in path atomically (orchard_plumbing.atomic_io)."""
     text = io.StringIO(newline="")
     write(text)
     atomic_io.write_text(path, text.getvalue())

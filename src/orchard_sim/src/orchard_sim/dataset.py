@@ -54,7 +54,7 @@ from dataclasses import asdict, dataclass, field
 import cv2
 import numpy as np
 
-from . import atomic_io
+from orchard_plumbing import atomic_io
 from .camera_model import D435I_FOV_DEG, CameraConfig, Intrinsics, T_map_optical, invert
 from .depth_noise import apply_depth_noise, coloured_cloud, to_depth_image_mm
 from .frame_truth import TreeVertexIndex, tree_boxes, yolo_label

@@ -8,7 +8,7 @@ import json
 
 import numpy as np
 
-from . import atomic_io
+from orchard_plumbing import atomic_io
 
 FORMAT_VERSION = 1
 

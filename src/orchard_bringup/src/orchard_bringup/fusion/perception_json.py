@@ -9,7 +9,7 @@ PCP and YOLO frames' times (it needs both). A method that did not run is ``{"ran
 import math
 import platform
 
-from orchard_sim import atomic_io
+from orchard_plumbing import atomic_io
 from .height_table import height_table
 
 YOLO_MODELS = ("yolov3-tiny", "yolov3")

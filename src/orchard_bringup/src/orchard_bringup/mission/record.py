@@ -10,7 +10,7 @@ from typing import List, Optional
 
 import numpy as np
 
-from orchard_sim import atomic_io
+from orchard_plumbing import atomic_io
 from .geometry import Pose, decimate
 
 VISITED, SKIPPED, FAILED, PENDING = "visited", "skipped", "failed", "pending"

@@ -8,7 +8,7 @@ import hashlib
 import json
 import os
 
-from orchard_sim import atomic_io
+from orchard_plumbing import atomic_io
 
 # Files of an earlier run that would look like this run's result if this run fails.
 RESULT_FILES = ("playback.json", "perception.json", "report.json", "report.md", "report.html",

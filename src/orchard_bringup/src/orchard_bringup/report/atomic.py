@@ -1,8 +1,8 @@
-"""The report's files, each written atomically (orchard_bringup.atomic_io), in an order that keeps
+"""The report's files, each written atomically (orchard_plumbing.atomic_io), in an order that keeps
 report.json last."""
 import os
 
-from orchard_sim.atomic_io import write_bytes as atomic_write_bytes, write_text as atomic_write_text  # noqa: F401
+from orchard_plumbing.atomic_io import write_bytes as atomic_write_bytes, write_text as atomic_write_text  # noqa: F401
 
 
 def commit(output_dir, files):

@@ -1,0 +1,1 @@
+"""The workspace's shared vocabulary (ROS-free cores): camera, transforms, points, parameters, files."""
