@@ -11,7 +11,10 @@ float64 height                   # estimated tree height (m), NaN when not measu
 float64 width                    # estimated crown width (m), NaN when not measured
 float64 trunk_diameter           # estimated trunk diameter (m), NaN when not measured
 float64 distance                 # distance from the camera to the tree (m), NaN when unknown
-# 2D box in pixels of the source image (image-based methods; all zero otherwise)
+# 2D box in pixels of the source image (image-based methods; all zero otherwise), in pixel-edge
+# coordinates: a box covering columns c0..c1 and rows r0..r1 has x_min = c0, x_max = c1 + 1,
+# y_min = r0, y_max = r1 + 1 (the centre of pixel (col, row) is at (col + 0.5, row + 0.5) here;
+# image_geometry's pixel-centre coordinates are 0.5 less: orchard_plumbing.camera)
 float32 box_x_min
 float32 box_y_min
 float32 box_x_max

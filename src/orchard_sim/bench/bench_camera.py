@@ -27,6 +27,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "src"))
 import cpuinfo  # noqa: E402
 import numpy as np  # noqa: E402
 
+from orchard_plumbing.transforms import invert  # noqa: E402
 from orchard_sim import camera_model as cm  # noqa: E402
 from orchard_sim import frame_truth, mesh, native, orchard  # noqa: E402
 from orchard_sim.depth_noise import apply_depth_noise, coloured_cloud  # noqa: E402
@@ -55,7 +56,7 @@ def stage_times(renderer, world, m, index, cfg, pose, di, ci, repeat):
     rng = np.random.default_rng(0)
     view = renderer.render(Tc, ci)
     depth, _ = renderer.render_depth(Td, di, cfg.noise, rng, cfg.depth_min, cfg.depth_max, want_rgb=False)
-    T_cd = cm.invert(Tc) @ Td
+    T_cd = invert(Tc) @ Td
     return {
         "colour": median_ms(lambda: renderer.render(Tc, ci, rng=rng), repeat),
         "aligned": median_ms(lambda: apply_depth_noise(view.z, cfg.noise, rng, cfg.depth_min, cfg.depth_max), repeat),
@@ -90,8 +91,8 @@ def main():
           "Embree %.2f s" % (len(world.trees), m.n_triangles, raster_setup, raycast_setup))
     for name, (dw, dh), (cw, ch) in (("paper (1280x720 depth + 1280x720 colour)", (1280, 720), (1280, 720)),
                                      ("mission (848x480 depth + 640x480 colour)", (848, 480), (640, 480))):
-        di = cm.Intrinsics.from_fov(dw, dh, *cm.D435I_FOV_DEG[("depth", dw, dh)])
-        ci = cm.Intrinsics.from_fov(cw, ch, *cm.D435I_FOV_DEG[("color", cw, ch)])
+        di = cm.PinholeCamera.from_fov(dw, dh, *cm.D435I_FOV_DEG[("depth", dw, dh)])
+        ci = cm.PinholeCamera.from_fov(cw, ch, *cm.D435I_FOV_DEG[("color", cw, ch)])
         fast = stage_times(raster, world, m, index, cfg, pose, di, ci, REPEAT)
         native.available, compiled = (lambda: False), native.available   # the NumPy paths
         try:

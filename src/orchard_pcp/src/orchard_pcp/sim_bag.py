@@ -20,6 +20,7 @@ def write_sim_bag(path, cfg, limit=None, period=0.5, start=1.0):
     """Writes the frames of FramesConfig ``cfg`` to the bag ``path``; returns the frame records."""
     import rosbag
     import rospy
+    from orchard_plumbing import messages
     from orchard_sim import ros_conversions as conv
     from orchard_sim.camera_model import T_base_camera_link, T_link_depth_optical, T_map_base
     from orchard_sim.depth_noise import to_depth_image_mm
@@ -34,15 +35,15 @@ def write_sim_bag(path, cfg, limit=None, period=0.5, start=1.0):
         for k, frame in enumerate(iter_frames(cfg, limit=limit)):
             stamp = rospy.Time.from_sec(start + k * period)
             x, y, z, yaw, pitch = frame.base_pose
-            tfs = [conv.transform_msg(np.eye(4), "map", "odom", stamp),
-                   conv.transform_msg(T_map_base(x, y, z, yaw), "odom", "base_link", stamp),
-                   conv.transform_msg(T_base_camera_link(pitch, cam), "base_link", "camera_link", stamp),
-                   conv.transform_msg(T_link_depth_optical(), "camera_link", DEPTH_OPTICAL, stamp)]
+            tfs = [messages.transform_msg(np.eye(4), "map", "odom", stamp),
+                   messages.transform_msg(T_map_base(x, y, z, yaw), "odom", "base_link", stamp),
+                   messages.transform_msg(T_base_camera_link(pitch, cam), "base_link", "camera_link", stamp),
+                   messages.transform_msg(T_link_depth_optical(), "camera_link", DEPTH_OPTICAL, stamp)]
             bag.write("/tf", TFMessage(transforms=tfs), stamp)
             h, w = frame.depth.shape
             rgb = np.zeros((h, w, 3), np.uint8)
             bag.write("/camera/depth/color/points", conv.cloud_msg(frame.cloud, rgb, DEPTH_OPTICAL, stamp), stamp)
-            bag.write("/camera/depth/camera_info", conv.camera_info_msg(intr, DEPTH_OPTICAL, stamp), stamp)
+            bag.write("/camera/depth/camera_info", intr.camera_info(DEPTH_OPTICAL, stamp), stamp)
             bag.write("/camera/depth/image_rect_raw",
                       conv.image_msg(to_depth_image_mm(frame.depth), "16UC1", DEPTH_OPTICAL, stamp), stamp)
             boxes = [types.SimpleNamespace(**b) for b in frame.record["trees"]]

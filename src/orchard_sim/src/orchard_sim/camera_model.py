@@ -9,15 +9,16 @@ Conventions (REP-103/105, realsense-ros):
   x right, y down; ``R_LINK_OPTICAL`` maps optical axes into camera_link.
 * gimbal pitch: rotation of camera_link about base_link y, positive = looking down,
   pi/2 = straight down.
-* pixels: OpenCV / ROS convention, the centre of pixel (col, row) is at (u, v) = (col, row), so
-  the image spans u in [-0.5, W - 0.5]. ``cx = (W - 1) / 2`` puts the optical axis in the middle.
+* pixels and intrinsics: orchard_plumbing.camera (image_geometry's pixel-centre convention).
 * transforms are 4x4 numpy arrays ``T_parent_child`` mapping child-frame points into parent.
 """
 import math
 from dataclasses import asdict, dataclass, field
-from functools import lru_cache
 
 import numpy as np
+
+from orchard_plumbing.camera import PinholeCamera
+from orchard_plumbing.transforms import transform as _transform
 
 from .config_check import ConfigError, check_range, dataclass_from_dict
 from .depth_noise import DepthNoiseConfig
@@ -58,7 +59,7 @@ class StreamConfig:
         check_range(prefix + "fps", self.fps, 0.5, 90.0)
         # Why: a 4:3 resolution with the 16:9 FOV would give non-square pixels, which no real
         # D435i stream has; tell the user the FOV that fits.
-        intr = Intrinsics.from_fov(self.width, self.height, self.hfov_deg, self.vfov_deg)
+        intr = PinholeCamera.from_fov(self.width, self.height, self.hfov_deg, self.vfov_deg)
         if not 0.9 <= intr.fx / intr.fy <= 1.1:
             fitting = 2.0 * math.degrees(math.atan(self.width / self.height
                                                    * math.tan(math.radians(self.vfov_deg) / 2.0)))
@@ -68,7 +69,7 @@ class StreamConfig:
                                                              self.vfov_deg, fitting))
 
     def intrinsics(self):
-        return Intrinsics.from_fov(self.width, self.height, self.hfov_deg, self.vfov_deg)
+        return PinholeCamera.from_fov(self.width, self.height, self.hfov_deg, self.vfov_deg)
 
 
 def _default_depth():
@@ -148,77 +149,6 @@ class CameraConfig:
         return self.color.intrinsics()
 
 
-@dataclass(frozen=True)
-class Intrinsics:
-    """Pinhole intrinsics without distortion (the D435i's rectified streams)."""
-    width: int
-    height: int
-    fx: float
-    fy: float
-    cx: float
-    cy: float
-
-    @classmethod
-    def from_fov(cls, width, height, hfov_deg, vfov_deg):
-        # Why W / 2: the FOV spans the outer pixel edges, u = -0.5 .. W - 0.5.
-        fx = (width / 2.0) / math.tan(math.radians(hfov_deg) / 2.0)
-        fy = (height / 2.0) / math.tan(math.radians(vfov_deg) / 2.0)
-        return cls(int(width), int(height), fx, fy, (width - 1) / 2.0, (height - 1) / 2.0)
-
-    @property
-    def K(self):
-        return np.array([[self.fx, 0.0, self.cx], [0.0, self.fy, self.cy], [0.0, 0.0, 1.0]])
-
-    @property
-    def hfov_deg(self):
-        return 2.0 * math.degrees(math.atan(self.width / 2.0 / self.fx))
-
-    @property
-    def vfov_deg(self):
-        return 2.0 * math.degrees(math.atan(self.height / 2.0 / self.fy))
-
-    def as_camera_info_dict(self):
-        """Fields of sensor_msgs/CameraInfo (plumb_bob, zero distortion, row-major lists)."""
-        return {
-            "width": self.width, "height": self.height, "distortion_model": "plumb_bob",
-            "D": [0.0] * 5,
-            "K": [self.fx, 0.0, self.cx, 0.0, self.fy, self.cy, 0.0, 0.0, 1.0],
-            "R": [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
-            "P": [self.fx, 0.0, self.cx, 0.0, 0.0, self.fy, self.cy, 0.0, 0.0, 0.0, 1.0, 0.0],
-        }
-
-
-@lru_cache(maxsize=8)
-def pixel_rays(intr):
-    """(H*W, 3) float32 ray directions in the optical frame through pixel centres, row-major, z = 1.
-
-    Cached per intrinsics (read-only array): a ray cast's t along such a ray is the optical z.
-    """
-    u = (np.arange(intr.width, dtype=np.float64) - intr.cx) / intr.fx
-    v = (np.arange(intr.height, dtype=np.float64) - intr.cy) / intr.fy
-    rays = np.empty((intr.height, intr.width, 3), dtype=np.float32)
-    rays[..., 0] = u[None, :]
-    rays[..., 1] = v[:, None]
-    rays[..., 2] = 1.0
-    rays = rays.reshape(-1, 3)
-    rays.setflags(write=False)
-    return rays
-
-
-def project(points_optical, intr):
-    """Pinhole projection of (N, 3) optical-frame points: (uv (N, 2), z (N,)).
-
-    uv is in the pixel-centre convention (round(uv) = pixel col, row); NaN where z <= 0.
-    """
-    p = np.asarray(points_optical, dtype=np.float64).reshape(-1, 3)
-    z = p[:, 2]
-    uv = np.full((len(p), 2), np.nan)
-    front = z > 0
-    uv[front, 0] = intr.fx * p[front, 0] / z[front] + intr.cx
-    uv[front, 1] = intr.fy * p[front, 1] / z[front] + intr.cy
-    return uv, z.copy()
-
-
 def _rot_z(a):
     c, s = math.cos(a), math.sin(a)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
@@ -227,13 +157,6 @@ def _rot_z(a):
 def _rot_y(a):
     c, s = math.cos(a), math.sin(a)
     return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
-
-
-def _transform(R, t):
-    T = np.eye(4)
-    T[:3, :3] = R
-    T[:3, 3] = t
-    return T
 
 
 def T_map_base(x, y, z, yaw):
@@ -265,8 +188,3 @@ def T_map_optical(x, y, z, yaw, gimbal_pitch, cfg, stream="depth"):
         raise ValueError("stream must be 'depth' or 'color', not %r" % (stream,))
     return T_map_base(x, y, z, yaw) @ T_base_camera_link(gimbal_pitch, cfg) @ T_link_opt
 
-
-def invert(T):
-    """Inverse of a rigid 4x4 transform."""
-    R = T[:3, :3]
-    return _transform(R.T, -R.T @ T[:3, 3])

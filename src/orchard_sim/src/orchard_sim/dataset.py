@@ -55,7 +55,10 @@ import cv2
 import numpy as np
 
 from orchard_plumbing import atomic_io
-from .camera_model import D435I_FOV_DEG, CameraConfig, Intrinsics, T_map_optical, invert
+from orchard_plumbing.camera import PinholeCamera
+from orchard_plumbing.transforms import invert
+
+from .camera_model import D435I_FOV_DEG, CameraConfig, T_map_optical
 from .depth_noise import apply_depth_noise, coloured_cloud, to_depth_image_mm
 from .frame_truth import TreeVertexIndex, tree_boxes, yolo_label
 from .lighting import lighting_for_day
@@ -199,7 +202,7 @@ class DatasetConfig:
 
 
 def stream_intrinsics(stream, width, height):
-    """Intrinsics of the D435i colour or depth stream at ``width x height``.
+    """PinholeCamera of the D435i colour or depth stream at ``width x height``.
 
     The D435i's own resolutions use its FOV (camera_model.D435I_FOV_DEG); any other size (small
     test renders) keeps the stream's vertical FOV (42 deg colour, 58 deg depth) with square pixels.
@@ -209,7 +212,7 @@ def stream_intrinsics(stream, width, height):
         vfov = 42.0 if stream == "color" else 58.0
         hfov = 2.0 * math.degrees(math.atan(width / height * math.tan(math.radians(vfov) / 2.0)))
         fov = (hfov, vfov)
-    return Intrinsics.from_fov(int(width), int(height), *fov)
+    return PinholeCamera.from_fov(int(width), int(height), *fov)
 
 
 # --- frame plan ---------------------------------------------------------------------------------
@@ -562,7 +565,7 @@ def label_text(labels):
 def camera_info_yaml(intr, frame_id):
     """sensor_msgs/CameraInfo as realsense-ros publishes it (``rostopic echo`` layout), YAML."""
     import yaml
-    d = intr.as_camera_info_dict()
+    d = intr.camera_info_fields()
     info = dict(header=dict(frame_id=frame_id), height=d["height"], width=d["width"],
                 distortion_model=d["distortion_model"], D=d["D"], K=d["K"], R=d["R"], P=d["P"],
                 binning_x=0, binning_y=0,
@@ -645,7 +648,7 @@ def write_sample(out_dir, cfg, sample):
 
 
 def _intr_from_dict(d):
-    return Intrinsics(int(d["width"]), int(d["height"]), d["fx"], d["fy"], d["cx"], d["cy"])
+    return PinholeCamera(int(d["width"]), int(d["height"]), d["fx"], d["fy"], d["cx"], d["cy"])
 
 
 def _render_and_write(job):

@@ -10,6 +10,7 @@ from functools import lru_cache
 
 import cv2
 import numpy as np
+from orchard_plumbing.camera import depth_to_points
 
 from .config_check import check_int, check_range, dataclass_from_dict
 
@@ -174,17 +175,10 @@ def depth_to_cloud(z, intr):
 
     z: (H, W) depth along the optical axis, float metres (0 / NaN / inf invalid) or uint16 mm.
     """
-    from .camera_model import pixel_rays  # late import: camera_model imports this module
-
     z = np.asarray(z)
     if z.dtype == np.uint16:
         z = z.astype(np.float32) * np.float32(0.001)
-    z = z.astype(np.float32, copy=False)
-    if z.shape != (intr.height, intr.width):
-        raise ValueError("depth image %s does not match intrinsics %dx%d" % (z.shape, intr.width, intr.height))
-    ok = np.isfinite(z) & (z > 0)
-    zz = np.where(ok, z, np.float32(np.nan))
-    return pixel_rays(intr).reshape(intr.height, intr.width, 3) * zz[..., None]
+    return depth_to_points(z, intr)
 
 
 def colorize_cloud(cloud, T_color_depth, color_intr, rgb):

@@ -71,7 +71,7 @@ class RasterRenderer:
             self._shadow_offset = max(_SHADOW_OFFSET, 1.5 * self._lib.orr_shadow_texel(self._shadow))
 
     def render(self, T_map_optical, intr, want_color=True, rng=None, max_depth=None):
-        """The true View from optical frame pose T_map_optical (4x4) with Intrinsics intr; as
+        """The true View from optical frame pose T_map_optical (4x4) with PinholeCamera intr; as
         ``renderer.Renderer.render`` (rng: of the colour sensor noise; max_depth: optical depth
         beyond which nothing is seen, None = unlimited)."""
         T = np.asarray(T_map_optical, dtype=np.float64)

@@ -15,7 +15,7 @@ import numpy as np
 from embreex import rtcore_scene as rtcs
 from embreex.mesh_construction import TriangleMesh
 
-from .camera_model import pixel_rays
+from orchard_plumbing.camera import pixel_rays
 from .depth_noise import apply_depth_noise, noise_reach
 from .shading import A_NORMAL, Shader
 
@@ -31,7 +31,7 @@ class View:
     z: np.ndarray             # (H, W) float32 true depth along the optical z axis (m), inf on miss
     owner: np.ndarray         # (H, W) int32 tree id / world.OWNER_* of the first hit, OWNER_SKY on miss
     tri: np.ndarray           # (H, W) int32 mesh triangle of the first hit, -1 on miss
-    intr: object              # the Intrinsics it was rendered with
+    intr: object              # the PinholeCamera it was rendered with
     T_map_optical: np.ndarray  # (4, 4) pose it was rendered from
 
 
@@ -101,7 +101,7 @@ class Renderer:
     # -- frames --------------------------------------------------------------------------------
 
     def render(self, T_map_optical, intr, want_color=True, rng=None, max_depth=None):
-        """The true View from optical frame pose T_map_optical (4x4) with Intrinsics intr.
+        """The true View from optical frame pose T_map_optical (4x4) with PinholeCamera intr.
 
         rng: of the colour sensor noise (None: the renderer's own, seeded at construction).
         max_depth: optical depth (m) beyond which nothing is seen (z inf, owner OWNER_SKY, sky

@@ -6,52 +6,13 @@ without a roscore. Image encodings, point layout and frames follow realsense-ros
 import math
 
 import numpy as np
-from geometry_msgs.msg import Point, Pose, Quaternion, TransformStamped, Vector3
+from geometry_msgs.msg import Point, Pose, Quaternion, Vector3
 from nav_msgs.msg import Odometry
-from orchard_msgs.msg import FrameTruth, Tree, TreeArray, TreeBox
-from sensor_msgs.msg import CameraInfo, Image, PointCloud2, PointField
+from orchard_plumbing import messages
+from orchard_msgs.msg import FrameTruth, TreeBox
+from sensor_msgs.msg import Image, PointCloud2, PointField
 from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker, MarkerArray
-
-
-def quaternion_from_matrix(R):
-    """Unit quaternion (x, y, z, w) of a 3x3 rotation matrix (Shepperd's method)."""
-    R = np.asarray(R, dtype=float)
-    trace = R[0, 0] + R[1, 1] + R[2, 2]
-    if trace > 0:
-        s = 2.0 * math.sqrt(trace + 1.0)
-        w, x, y, z = 0.25 * s, (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s
-    elif R[0, 0] > R[1, 1] and R[0, 0] > R[2, 2]:
-        s = 2.0 * math.sqrt(1.0 + R[0, 0] - R[1, 1] - R[2, 2])
-        w, x, y, z = (R[2, 1] - R[1, 2]) / s, 0.25 * s, (R[0, 1] + R[1, 0]) / s, (R[0, 2] + R[2, 0]) / s
-    elif R[1, 1] > R[2, 2]:
-        s = 2.0 * math.sqrt(1.0 + R[1, 1] - R[0, 0] - R[2, 2])
-        w, x, y, z = (R[0, 2] - R[2, 0]) / s, (R[0, 1] + R[1, 0]) / s, 0.25 * s, (R[1, 2] + R[2, 1]) / s
-    else:
-        s = 2.0 * math.sqrt(1.0 + R[2, 2] - R[0, 0] - R[1, 1])
-        w, x, y, z = (R[1, 0] - R[0, 1]) / s, (R[0, 2] + R[2, 0]) / s, (R[1, 2] + R[2, 1]) / s, 0.25 * s
-    q = np.array([x, y, z, w])
-    return q / np.linalg.norm(q)
-
-
-def yaw_from_quaternion(q):
-    """Yaw (rad) of a geometry_msgs Quaternion."""
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
-
-
-def quaternion_msg_from_yaw(yaw):
-    return Quaternion(0.0, 0.0, math.sin(yaw / 2.0), math.cos(yaw / 2.0))
-
-
-def transform_msg(T, parent, child, stamp):
-    """TransformStamped from a 4x4 matrix T_parent_child."""
-    msg = TransformStamped()
-    msg.header.stamp = stamp
-    msg.header.frame_id = parent
-    msg.child_frame_id = child
-    msg.transform.translation = Vector3(*T[:3, 3])
-    msg.transform.rotation = Quaternion(*quaternion_from_matrix(T[:3, :3]))
-    return msg
 
 
 def image_msg(array, encoding, frame_id, stamp):
@@ -81,19 +42,6 @@ def image_to_array(msg):
     rows = np.frombuffer(msg.data, dtype=np.uint8, count=msg.step * msg.height).reshape(msg.height, msg.step)
     flat = rows[:, :msg.width * channels * itemsize].copy().view(dtype)
     return flat.reshape(msg.height, msg.width, channels) if channels > 1 else flat.reshape(msg.height, msg.width)
-
-
-def camera_info_msg(intr, frame_id, stamp):
-    """sensor_msgs/CameraInfo (plumb_bob, no distortion) of an Intrinsics."""
-    msg = CameraInfo()
-    msg.header = Header(stamp=stamp, frame_id=frame_id)
-    msg.width, msg.height = intr.width, intr.height
-    msg.distortion_model = "plumb_bob"
-    msg.D = [0.0] * 5
-    msg.K = [intr.fx, 0.0, intr.cx, 0.0, intr.fy, intr.cy, 0.0, 0.0, 1.0]
-    msg.R = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
-    msg.P = [intr.fx, 0.0, intr.cx, 0.0, 0.0, intr.fy, intr.cy, 0.0, 0.0, 0.0, 1.0, 0.0]
-    return msg
 
 
 _CLOUD_FIELDS = [PointField("x", 0, PointField.FLOAT32, 1), PointField("y", 4, PointField.FLOAT32, 1),
@@ -132,21 +80,11 @@ def odometry_msg(position, velocity, yaw, yaw_rate, stamp, frame_id="odom", chil
     msg = Odometry()
     msg.header = Header(stamp=stamp, frame_id=frame_id)
     msg.child_frame_id = child_frame_id
-    msg.pose.pose = Pose(Point(*position), quaternion_msg_from_yaw(yaw))
+    msg.pose.pose = Pose(Point(*position), messages.quaternion_msg_from_yaw(yaw))
     c, s = math.cos(yaw), math.sin(yaw)
     vx, vy, vz = velocity
     msg.twist.twist.linear = Vector3(c * vx + s * vy, -s * vx + c * vy, vz)
     msg.twist.twist.angular = Vector3(0.0, 0.0, yaw_rate)
-    return msg
-
-
-def tree_array_msg(trees, stamp, frame_id="map"):
-    """orchard_msgs/TreeArray from TreeTruth objects (ground truth: n_views 0, sigma 0)."""
-    msg = TreeArray(header=Header(stamp=stamp, frame_id=frame_id))
-    for t in trees:
-        msg.trees.append(Tree(id=t.id, row=t.row, position=Point(t.x, t.y, t.z_ground),
-                              height=t.height, trunk_diameter=t.trunk_diameter,
-                              crown_width=t.crown_width, n_views=0, height_sigma=0.0))
     return msg
 
 

@@ -10,11 +10,13 @@ from typing import List, Optional
 
 import numpy as np
 
-from .camera_model import (Intrinsics, T_base_camera_link, T_link_color_optical, T_link_depth_optical,
+from orchard_plumbing.camera import PinholeCamera
+from orchard_plumbing.transforms import invert
+
+from .camera_model import (T_base_camera_link, T_link_color_optical, T_link_depth_optical,
                            T_map_base)
 from .collision import CollisionChecker
 from .config_check import ConfigError
-from .camera_model import invert
 from .depth_noise import apply_depth_noise, coloured_cloud
 from .drone import DroneState, KinematicDrone
 from .frame_truth import TreeVertexIndex, tree_boxes
@@ -116,8 +118,8 @@ class Simulator:
         if c.fps != d.fps:
             raise ConfigError("camera/color/fps", c.fps,
                               "equal to camera/depth/fps (%g): both streams are rendered together" % d.fps)
-        self.depth_intr = Intrinsics.from_fov(d.width, d.height, d.hfov_deg, d.vfov_deg)
-        self.color_intr = Intrinsics.from_fov(c.width, c.height, c.hfov_deg, c.vfov_deg)
+        self.depth_intr = PinholeCamera.from_fov(d.width, d.height, d.hfov_deg, d.vfov_deg)
+        self.color_intr = PinholeCamera.from_fov(c.width, c.height, c.hfov_deg, c.vfov_deg)
         self.camera_enabled = sim_cfg.camera_enabled
 
         self.time = 0.0

@@ -8,59 +8,12 @@ import numpy as np
 import pytest
 import yaml
 
+from orchard_plumbing.transforms import invert
 from orchard_sim import camera_model as cm
 from orchard_sim.config_check import ConfigError
 from orchard_sim.depth_noise import DepthNoiseConfig
 
 CONFIG = os.path.join(os.path.dirname(__file__), "..", "..", "config", "camera.yaml")
-
-
-def test_intrinsics_from_fov_match_the_field_of_view():
-    intr = cm.Intrinsics.from_fov(1280, 720, 87.0, 58.0)
-    assert intr.fx == pytest.approx(640.0 / math.tan(math.radians(43.5)))
-    assert intr.fy == pytest.approx(360.0 / math.tan(math.radians(29.0)))
-    assert (intr.cx, intr.cy) == (639.5, 359.5)
-    assert intr.hfov_deg == pytest.approx(87.0) and intr.vfov_deg == pytest.approx(58.0)
-    # The outermost pixel edges (u = -0.5 and W - 0.5) lie on the FOV boundary.
-    assert math.degrees(math.atan((-0.5 - intr.cx) / intr.fx)) == pytest.approx(-43.5)
-    np.testing.assert_allclose(intr.K, [[intr.fx, 0, 639.5], [0, intr.fy, 359.5], [0, 0, 1]])
-
-
-def test_camera_info_dict_is_plumb_bob_without_distortion():
-    intr = cm.Intrinsics.from_fov(640, 480, 71.2, 58.0)
-    info = intr.as_camera_info_dict()
-    assert info["distortion_model"] == "plumb_bob" and info["D"] == [0.0] * 5
-    assert (info["width"], info["height"]) == (640, 480)
-    assert info["K"] == [intr.fx, 0.0, intr.cx, 0.0, intr.fy, intr.cy, 0.0, 0.0, 1.0]
-    assert info["R"] == [1.0, 0, 0, 0, 1.0, 0, 0, 0, 1.0]
-    assert info["P"] == [intr.fx, 0.0, intr.cx, 0.0, 0.0, intr.fy, intr.cy, 0.0, 0.0, 0.0, 1.0, 0.0]
-
-
-def test_pixel_rays_are_row_major_through_pixel_centres():
-    intr = cm.Intrinsics.from_fov(8, 6, 87.0, 58.0)
-    rays = cm.pixel_rays(intr)
-    assert rays.shape == (48, 3) and rays.dtype == np.float32
-    assert np.all(rays[:, 2] == 1.0)
-    np.testing.assert_allclose(rays[1, 0] - rays[0, 0], 1.0 / intr.fx, rtol=1e-6)   # next column
-    assert rays[1, 1] == rays[0, 1]
-    np.testing.assert_allclose(rays[8, 1] - rays[0, 1], 1.0 / intr.fy, rtol=1e-6)   # next row
-    assert rays[0, 0] < 0 and rays[0, 1] < 0          # top left: x right and y down are negative
-    assert cm.pixel_rays(intr) is rays                  # cached per intrinsics
-    with pytest.raises(ValueError):
-        rays[0, 0] = 1.0                                # and read-only
-
-
-def test_project_inverts_pixel_rays():
-    intr = cm.Intrinsics.from_fov(64, 36, 87.0, 58.0)
-    depth = np.random.default_rng(3).uniform(0.3, 5.0, 64 * 36)
-    points = cm.pixel_rays(intr) * depth[:, None]
-    uv, z = cm.project(points, intr)
-    cols, rows = np.meshgrid(np.arange(64), np.arange(36))
-    np.testing.assert_allclose(uv[:, 0], cols.ravel(), atol=1e-4)
-    np.testing.assert_allclose(uv[:, 1], rows.ravel(), atol=1e-4)
-    np.testing.assert_allclose(z, depth, rtol=1e-6)
-    uv, _ = cm.project([[0.1, 0.0, -1.0]], intr)
-    assert np.isnan(uv).all()                            # behind the camera
 
 
 def _axes_in_map(T):
@@ -104,7 +57,7 @@ def test_transforms_are_rigid_and_invert():
     T = cm.T_map_optical(1.0, -2.0, 1.5, 0.7, 0.4, cm.CameraConfig(), stream="color")
     np.testing.assert_allclose(T[:3, :3] @ T[:3, :3].T, np.eye(3), atol=1e-12)
     assert np.linalg.det(T[:3, :3]) == pytest.approx(1.0)
-    np.testing.assert_allclose(cm.invert(T) @ T, np.eye(4), atol=1e-12)
+    np.testing.assert_allclose(invert(T) @ T, np.eye(4), atol=1e-12)
 
 
 def test_config_defaults_are_the_d435i():

@@ -79,7 +79,7 @@ def test_depth_image_is_uint16_millimetres_with_zero_invalid():
 
 
 def test_depth_to_cloud_is_organized_with_nan_where_invalid():
-    intr = cm.Intrinsics.from_fov(W, H, 87.0, 58.0)
+    intr = cm.PinholeCamera.from_fov(W, H, 87.0, 58.0)
     z = np.full((H, W), 2.0, np.float32)
     z[5, 7] = 0.0
     z[6, 8] = np.inf
@@ -95,7 +95,7 @@ def test_depth_to_cloud_is_organized_with_nan_where_invalid():
 
 
 def test_colorize_cloud_looks_up_the_colour_image():
-    intr = cm.Intrinsics.from_fov(W, H, 87.0, 58.0)
+    intr = cm.PinholeCamera.from_fov(W, H, 87.0, 58.0)
     cloud = depth_to_cloud(np.full((H, W), 1.0, np.float32), intr)
     cloud[0, 0] = np.nan
     rgb = np.random.default_rng(0).integers(0, 256, (H, W, 3)).astype(np.uint8)
@@ -123,8 +123,8 @@ def test_compiled_coloured_cloud_equals_the_numpy_one_packed_too():
     from orchard_sim.depth_noise import coloured_cloud, pack_cloud
     if not native.available():
         pytest.fail("liborchard_render.so does not load: build the workspace (make build)")
-    depth_intr = cm.Intrinsics.from_fov(W, H, 87.0, 58.0)
-    color_intr = cm.Intrinsics.from_fov(200, 150, 69.0, 42.0)
+    depth_intr = cm.PinholeCamera.from_fov(W, H, 87.0, 58.0)
+    color_intr = cm.PinholeCamera.from_fov(200, 150, 69.0, 42.0)
     rng = np.random.default_rng(3)
     z = rng.uniform(0.3, 3.0, (H, W)).astype(np.float32)
     z[rng.random((H, W)) < 0.1] = 0.0                       # holes

@@ -10,7 +10,7 @@ from orchard_sim.frame_truth import TreeVertexIndex, tree_boxes, yolo_label
 from orchard_sim.lighting import Lighting
 from orchard_sim.renderer import Renderer
 
-INTR = cm.Intrinsics.from_fov(320, 180, 87.0, 58.0)
+INTR = cm.PinholeCamera.from_fov(320, 180, 87.0, 58.0)
 CAMERA = look_from(0.0, 0.0, 0.8)          # 0.8 m above the ground, looking east (+x)
 
 
@@ -96,7 +96,7 @@ def test_index_can_be_reused_and_ignores_non_tree_vertices():
     b = tree_boxes(world, mesh, CAMERA, INTR, view, 3.0)
     assert a == b
     with pytest.raises(ValueError):
-        tree_boxes(world, mesh, CAMERA, cm.Intrinsics.from_fov(64, 36, 87, 58), view, 3.0)
+        tree_boxes(world, mesh, CAMERA, cm.PinholeCamera.from_fov(64, 36, 87, 58), view, 3.0)
 
 
 def test_yolo_label_is_normalised_centre_and_size():
@@ -116,7 +116,7 @@ def test_default_world_boxes_enclose_every_rendered_tree_pixel():
     world = orchard.generate_world()
     mesh = mesh_mod.build_mesh(world)
     cfg = cm.CameraConfig()
-    intr = cm.Intrinsics.from_fov(424, 240, 69.0, 42.0)
+    intr = cm.PinholeCamera.from_fov(424, 240, 69.0, 42.0)
     tree0 = world.trees[0]
     T = cm.T_map_optical(tree0.x + 1.0, tree0.y + 2.0, 1.5, -math.pi / 2, 0.1, cfg, stream="color")
     view = Renderer(mesh, Lighting()).render(T, intr, want_color=False)

@@ -4,6 +4,7 @@ import math
 import numpy as np
 import pytest
 
+from orchard_plumbing.transforms import invert
 from orchard_sim import camera_model as cm
 from orchard_sim import frame_truth, mesh, native, orchard
 from orchard_sim.depth_noise import _noise_numpy, _noise_native, coloured_cloud, colorize_cloud, depth_to_cloud
@@ -31,7 +32,7 @@ def test_depth_owner_colour_and_truth_boxes_match_the_ray_caster(scene, pose):
     t = world.trees[pose[0]]
     cfg = cm.CameraConfig()
     T = cm.T_map_optical(t.x + pose[1], t.y + pose[2], pose[3], pose[4], pose[5], cfg, stream="color")
-    intr = cm.Intrinsics.from_fov(640, 360, 69.0, 42.0)
+    intr = cm.PinholeCamera.from_fov(640, 360, 69.0, 42.0)
     a = raster.render(T, intr, rng=np.random.default_rng(0))
     b = raycast.render(T, intr, rng=np.random.default_rng(0))
     assert (a.owner == b.owner).mean() > 0.9995
@@ -62,16 +63,16 @@ def test_depth_noise_and_cloud_give_the_same_bits_compiled_and_in_numpy(scene):
     t = world.trees[7]
     Td = cm.T_map_optical(t.x, t.y + 2.0, 1.5, -math.pi / 2, 0.1, cfg, stream="depth")
     Tc = cm.T_map_optical(t.x, t.y + 2.0, 1.5, -math.pi / 2, 0.1, cfg, stream="color")
-    di, ci = cm.Intrinsics.from_fov(424, 240, 87.0, 58.0), cm.Intrinsics.from_fov(320, 240, 54.5, 42.0)
+    di, ci = cm.PinholeCamera.from_fov(424, 240, 87.0, 58.0), cm.PinholeCamera.from_fov(320, 240, 54.5, 42.0)
     z = raster.render(Td, di, want_color=False).z
     compiled = _noise_native(native.library(), z, cfg.noise, 99, cfg.depth_min, cfg.depth_max)
     assert np.array_equal(compiled, _noise_numpy(z, cfg.noise, 99, cfg.depth_min, cfg.depth_max))
     assert 0.2 < (compiled > 0).mean() < 0.9
     rgb = raster.render(Tc, ci).rgb
-    cloud, cloud_rgb = coloured_cloud(compiled, di, cm.invert(Tc) @ Td, ci, rgb)
+    cloud, cloud_rgb = coloured_cloud(compiled, di, invert(Tc) @ Td, ci, rgb)
     ref = depth_to_cloud(compiled, di)
     np.testing.assert_allclose(cloud, ref, rtol=1e-6, equal_nan=True)
-    assert np.array_equal(cloud_rgb, colorize_cloud(ref, cm.invert(Tc) @ Td, ci, rgb))
+    assert np.array_equal(cloud_rgb, colorize_cloud(ref, invert(Tc) @ Td, ci, rgb))
 
 
 def test_auto_falls_back_to_the_ray_caster_and_says_why(monkeypatch, scene):

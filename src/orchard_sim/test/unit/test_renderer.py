@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from camera_scenes import ground, look_from, merge, wall_x
+from orchard_plumbing.camera import pixel_rays
 from orchard_sim import camera_model as cm
 from orchard_sim import world as W
 from orchard_sim.depth_noise import DepthNoiseConfig
@@ -13,7 +14,7 @@ from orchard_sim.lighting import Lighting, lighting_for_day
 from orchard_sim.raster import make_renderer
 from orchard_sim.renderer import OWNER_SKY, Renderer
 
-INTR = cm.Intrinsics.from_fov(160, 90, 87.0, 58.0)
+INTR = cm.PinholeCamera.from_fov(160, 90, 87.0, 58.0)
 
 
 @pytest.fixture(params=["raycast", "raster"])
@@ -30,7 +31,7 @@ def test_wall_at_known_distance_renders_that_depth_exactly(make):
     assert np.all(view.owner == W.OWNER_FOREST)
     # Off-centre camera, yawed: still the optical-axis depth, not the ray length.
     view = r.render(look_from(0.5, 1.0, 0.3, yaw=0.2), INTR, want_color=False)
-    rays = cm.pixel_rays(INTR)
+    rays = pixel_rays(INTR)
     T = look_from(0.5, 1.0, 0.3, yaw=0.2)
     d = rays @ T[:3, :3].T
     expected = (2.5 - 0.5) / d[:, 0]                     # t along a ray with optical z = 1
@@ -41,7 +42,7 @@ def test_ground_depth_matches_the_analytic_plane(make):
     r = make(ground(), Lighting())
     T = look_from(0, 0, 1.5, pitch=0.6)
     view = r.render(T, INTR, want_color=False)
-    d = cm.pixel_rays(INTR) @ T[:3, :3].T
+    d = pixel_rays(INTR) @ T[:3, :3].T
     t = np.where(d[:, 2] < 0, -1.5 / np.minimum(d[:, 2], -1e-12), np.inf)
     t[np.abs(t * np.linalg.norm(d, axis=1)) > 69] = np.inf          # beyond the 50 m half-size ground
     sure = np.isfinite(t) & (t < 30)
@@ -67,7 +68,7 @@ def test_wall_beyond_3m_gives_no_depth_and_within_gives_exact_depth(make):
 
 def test_sky_above_the_horizon_is_brighter_and_bluer_than_the_ground(make):
     r = make(ground(), lighting_for_day(0))
-    view = r.render(look_from(0, 0, 1.5), cm.Intrinsics.from_fov(320, 180, 87.0, 58.0))
+    view = r.render(look_from(0, 0, 1.5), cm.PinholeCamera.from_fov(320, 180, 87.0, 58.0))
     rgb = view.rgb.astype(float)
     sky, grass = rgb[view.owner == OWNER_SKY], rgb[view.owner == W.OWNER_GROUND]
     assert len(sky) > 1000 and len(grass) > 1000
@@ -81,7 +82,7 @@ def test_owner_mask_matches_the_projected_patch(make):
     patch = wall_x(2.0, -0.5, 0.5, -0.3, 0.3, owner=7, material=W.MATERIAL_BARK)
     r = make(merge(patch, wall_x(5.0, -20, 20, -20, 20)), Lighting())
     view = r.render(look_from(0, 0, 0), INTR)
-    rays = cm.pixel_rays(INTR).reshape(90, 160, 3)
+    rays = pixel_rays(INTR).reshape(90, 160, 3)
     # Optical x right = -y map, optical y down = -z map; the patch spans |y| <= 0.5, |z| <= 0.3 at x = 2.
     half_u, half_v = 0.5 / 2.0, 0.3 / 2.0
     inside = (np.abs(rays[..., 0]) < half_u) & (np.abs(rays[..., 1]) < half_v)
@@ -113,7 +114,7 @@ def _shadow_scene():
 
 
 def _ground_halves(view, T):
-    d = cm.pixel_rays(view.intr) @ T[:3, :3].T
+    d = pixel_rays(view.intr) @ T[:3, :3].T
     x = T[0, 3] + view.z.ravel() * d[:, 0]
     grey = view.rgb.reshape(-1, 3).astype(float).mean(axis=1)
     return grey[x < -0.1].mean(), grey[x > 0.1].mean()
@@ -142,7 +143,7 @@ def test_texture_is_keyed_on_the_world_not_the_pixel(make):
     # Shift the camera by whole pixels' worth of ground: the same ground point keeps its colour.
     r = make(ground(), Lighting(), shadows=False)
     r.shader.sensor_noise_levels = 0
-    intr = cm.Intrinsics.from_fov(100, 100, 60.0, 60.0)
+    intr = cm.PinholeCamera.from_fov(100, 100, 60.0, 60.0)
     step = 1.0 / intr.fx                                  # 1 px at 1 m height, looking down
     T0 = look_from(0.3, 0.2, 1.0, pitch=math.pi / 2)
     T1 = look_from(0.3, 0.2 - 10 * step, 1.0, pitch=math.pi / 2)   # 10 px to the right of the image
@@ -162,7 +163,7 @@ def test_default_world_smoke(make):
     # Between the first two rows, 2 m from the first tree, looking at it.
     x, y = tree.x, tree.y + 2.0
     T = cm.T_map_optical(x, y, 1.5, -math.pi / 2, 0.1, cfg, stream="depth")
-    intr = cm.Intrinsics.from_fov(424, 240, 87.0, 58.0)
+    intr = cm.PinholeCamera.from_fov(424, 240, 87.0, 58.0)
     view = r.render(T, intr)
     assert (view.owner == tree.id).sum() > 500
     assert np.isfinite(view.z).mean() > 0.5

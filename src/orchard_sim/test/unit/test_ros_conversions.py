@@ -5,31 +5,8 @@ import numpy as np
 import pytest
 
 from orchard_sim import ros_conversions as conv
-from orchard_sim.camera_model import Intrinsics
 
 rospy = pytest.importorskip("rospy")  # ROS message modules come with Debian's python3-* packages
-
-
-def rot_z(a):
-    return np.array([[math.cos(a), -math.sin(a), 0], [math.sin(a), math.cos(a), 0], [0, 0, 1]])
-
-
-def test_quaternion_round_trip_through_yaw():
-    for yaw in [-3.0, -1.0, 0.0, 0.5, 2.9]:
-        q = conv.quaternion_from_matrix(rot_z(yaw))
-        msg = conv.quaternion_msg_from_yaw(yaw)
-        assert np.allclose(np.abs(q), np.abs([msg.x, msg.y, msg.z, msg.w]), atol=1e-9)
-        assert conv.yaw_from_quaternion(msg) == pytest.approx(yaw)
-
-
-def test_quaternion_of_optical_rotation_is_unit_and_exact():
-    R = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
-    x, y, z, w = conv.quaternion_from_matrix(R)
-    # Rebuild the matrix from the quaternion and compare.
-    Rq = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                   [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                   [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
-    assert np.allclose(Rq, R, atol=1e-12)
 
 
 def test_image_round_trip_rgb_and_depth():
@@ -64,26 +41,8 @@ def test_cloud_layout_matches_pcl_xyzrgb():
     assert np.isnan(raw[1, 2, 0])
 
 
-def test_camera_info_from_intrinsics():
-    intr = Intrinsics.from_fov(640, 480, 87.0, 58.0)
-    msg = conv.camera_info_msg(intr, "camera_depth_optical_frame", rospy.Time(3))
-    assert msg.K[0] == pytest.approx(320.0 / math.tan(math.radians(43.5)))
-    assert msg.P[2] == msg.K[2] and msg.P[6] == msg.K[5]
-    assert msg.distortion_model == "plumb_bob" and len(msg.D) == 5
-
-
 def test_odometry_twist_is_in_the_body_frame():
     msg = conv.odometry_msg([1, 2, 3], [0.0, 1.0, 0.0], math.pi / 2, 0.1, rospy.Time(4))
     assert msg.twist.twist.linear.x == pytest.approx(1.0)
     assert msg.twist.twist.linear.y == pytest.approx(0.0, abs=1e-12)
     assert msg.header.frame_id == "odom" and msg.child_frame_id == "base_link"
-
-
-def test_transform_msg_carries_translation_and_frames():
-    T = np.eye(4)
-    T[:3, :3] = rot_z(0.3)
-    T[:3, 3] = (1.0, 2.0, 3.0)
-    msg = conv.transform_msg(T, "odom", "base_link", rospy.Time(5))
-    assert (msg.header.frame_id, msg.child_frame_id) == ("odom", "base_link")
-    assert msg.transform.translation.y == 2.0
-    assert conv.yaw_from_quaternion(msg.transform.rotation) == pytest.approx(0.3)

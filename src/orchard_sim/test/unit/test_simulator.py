@@ -4,7 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from orchard_sim.camera_model import CameraConfig, StreamConfig, invert, project
+from orchard_plumbing.transforms import invert
+from orchard_sim.camera_model import CameraConfig, StreamConfig
 from orchard_sim.config_check import ConfigError
 from orchard_sim.depth_noise import DepthNoiseConfig
 from orchard_sim.drone import DroneConfig
@@ -161,7 +162,7 @@ def test_cloud_colour_image_and_aligned_depth_agree_through_the_frames(world):
     assert len(pts) > 10000
     T_color_depth = invert(frame.T_map_color_optical) @ frame.T_map_depth_optical
     q = pts @ T_color_depth[:3, :3].T + T_color_depth[:3, 3]
-    uv, z = project(q, sim.color_intr)
+    uv, z = sim.color_intr.project(q)
     u, v = np.rint(uv[:, 0]).astype(int), np.rint(uv[:, 1]).astype(int)
     inside = (u >= 0) & (u < sim.color_intr.width) & (v >= 0) & (v < sim.color_intr.height)
     u, v, z = u[inside], v[inside], z[inside]
