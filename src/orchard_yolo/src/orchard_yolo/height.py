@@ -80,17 +80,6 @@ class HeightConfig:
 
 
 @dataclass
-class Intrinsics:
-    """Pinhole intrinsics of the colour image (from sensor_msgs/CameraInfo K)."""
-    width: int
-    height: int
-    fx: float
-    fy: float
-    cx: float
-    cy: float
-
-
-@dataclass
 class BoxHeight:
     """What the node publishes for one box."""
     height_paper: float      # m (NaN when unknown)
@@ -163,8 +152,8 @@ def match_mapped_tree(box, intr, T_camera_map, tree_ids, tree_positions, margin,
     front = z > 0.05
     if not np.any(front):
         return -1, NAN
-    u = np.full(len(P), np.nan)
-    u[front] = intr.fx * pc[front, 0] / z[front] + intr.cx
+    # Boxes are in pixel-edge coordinates (TreeDetection.msg): the stems' columns too.
+    u = np.where(front, intr.project_edges(np.where(front[:, None], pc, 1.0))[0][:, 0], np.nan)
     x1, x2 = float(box[0]), float(box[2])
     m = margin * (x2 - x1)
     inside = front & (u >= x1 - m) & (u <= x2 + m)

@@ -16,6 +16,8 @@ import numpy as np
 import rospy
 import tf2_ros
 from orchard_msgs.msg import TreeArray, TreeDetection, TreeDetectionArray
+from orchard_plumbing import messages
+from orchard_plumbing.camera import PinholeCamera
 from sensor_msgs.msg import CameraInfo, Image
 
 from . import ros_conversions as rc
@@ -135,14 +137,16 @@ class YoloDetectorNode:
     # -- inputs ------------------------------------------------------------------------------
     def _on_info(self, msg):
         try:
-            self.intr = rc.intrinsics_from_camera_info(msg)
+            self.intr = PinholeCamera.from_camera_info(msg)
             self.info_frame = msg.header.frame_id
             self._ok("info")
         except ValueError as exc:
             self._problem("info", "camera_info unusable: %s" % exc)
 
     def _on_trees(self, msg):
-        ids, pos = rc.trees_from_msg(msg)
+        trees = messages.trees_from_msg(msg)
+        ids = np.array([t.id for t in trees], dtype=np.int64)
+        pos = np.array([[t.x, t.y, t.z] for t in trees], dtype=np.float64).reshape(-1, 3)
         with self.lock:
             self.tree_ids, self.tree_pos, self.trees_frame = ids, pos, msg.header.frame_id or self.map_frame
 
@@ -184,8 +188,13 @@ class YoloDetectorNode:
             self._problem("tf", "no transform %s -> %s at the image stamp %.3f (%s: %s): distance from depth instead"
                           % (tframe, frame, stamp.to_sec(), type(exc).__name__, str(exc).strip()))
             return None, None, None
+        try:
+            T = messages.matrix_from_transform_msg(t.transform)
+        except ValueError as exc:
+            self._problem("tf", "transform %s -> %s unusable (%s): distance from depth instead" % (tframe, frame, exc))
+            return None, None, None
         self._ok("tf")
-        return rc.matrix_from_transform(t.transform), ids, pos
+        return T, ids, pos
 
     def _on_gate(self, msg):
         with self.lock:
@@ -232,7 +241,7 @@ class YoloDetectorNode:
                     self.pub_image.publish(rc.rgb_to_image_msg(
                         annotate(rgb, np.zeros((0, 6)), [], banner="no model: %s" % self.model_error), msg.header))
                 return
-        intr = rc.scaled_intrinsics(self.intr, w, h)
+        intr = None if self.intr is None else self.intr.scaled(w, h)
         if intr is None:
             self._problem("info", "no camera_info on camera/color/camera_info yet: heights and positions are NaN")
         # The pose first, while tf around the image's stamp is fresh, then the detection.

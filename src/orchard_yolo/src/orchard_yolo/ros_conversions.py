@@ -11,7 +11,6 @@ from geometry_msgs.msg import Point
 from orchard_msgs.msg import TreeDetection, TreeDetectionArray
 from sensor_msgs.msg import Image
 
-from .height import Intrinsics
 
 COLOR_ENCODINGS = ("rgb8", "bgr8", "rgba8", "bgra8", "mono8", "8UC3")
 DEPTH_ENCODINGS = ("16UC1", "mono16", "32FC1")
@@ -97,45 +96,6 @@ def rgb_to_image_msg(rgb, header):
     msg.step = msg.width * 3
     msg.data = rgb.tobytes()
     return msg
-
-
-def intrinsics_from_camera_info(msg):
-    """Intrinsics of a sensor_msgs/CameraInfo; ValueError when K is unset (all zero)."""
-    K = list(msg.K)
-    if len(K) != 9 or not (K[0] > 0 and K[4] > 0) or msg.width == 0 or msg.height == 0:
-        raise ValueError("camera_info has no valid K (fx=%s, fy=%s, %dx%d)" % (
-            K[0] if K else None, K[4] if len(K) > 4 else None, msg.width, msg.height))
-    return Intrinsics(int(msg.width), int(msg.height), float(K[0]), float(K[4]), float(K[2]), float(K[5]))
-
-
-def scaled_intrinsics(intr, width, height):
-    """Intrinsics of the same camera at another resolution (an image resized from camera_info's)."""
-    if intr is None or (intr.width, intr.height) == (width, height):
-        return intr
-    sx, sy = width / float(intr.width), height / float(intr.height)
-    return Intrinsics(int(width), int(height), intr.fx * sx, intr.fy * sy, (intr.cx + 0.5) * sx - 0.5,
-                      (intr.cy + 0.5) * sy - 0.5)
-
-
-def matrix_from_transform(t):
-    """4x4 matrix of a geometry_msgs/Transform (translation + unit quaternion)."""
-    q, p = t.rotation, t.translation
-    x, y, z, w = q.x, q.y, q.z, q.w
-    n = math.sqrt(x * x + y * y + z * z + w * w) or 1.0
-    x, y, z, w = x / n, y / n, z / n, w / n
-    T = np.eye(4)
-    T[:3, :3] = [[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                 [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                 [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]]
-    T[:3, 3] = [p.x, p.y, p.z]
-    return T
-
-
-def trees_from_msg(msg):
-    """(ids (N,), stem positions (N, 3)) of an orchard_msgs/TreeArray."""
-    ids = np.array([t.id for t in msg.trees], dtype=np.int64)
-    pos = np.array([[t.position.x, t.position.y, t.position.z] for t in msg.trees], dtype=np.float64).reshape(-1, 3)
-    return ids, pos
 
 
 def detection_msg(det, method, bh, use_depth_height=False):

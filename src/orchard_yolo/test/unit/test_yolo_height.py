@@ -2,12 +2,13 @@
 import math
 
 import numpy as np
+from orchard_plumbing.camera import PinholeCamera
 import pytest
 
-from orchard_yolo.height import (HeightConfig, HeightConfigError, Intrinsics, box_heights, match_mapped_tree,
+from orchard_yolo.height import (HeightConfig, HeightConfigError, box_heights, match_mapped_tree,
                                  pinhole_height, stem_depth, stem_region)
 
-INTR = Intrinsics(640, 480, 500.0, 500.0, 320.0, 240.0)
+INTR = PinholeCamera(640, 480, 500.0, 500.0, 320.0, 240.0)
 # camera optical frame = map rotated: map x forward -> optical z, map y left -> optical -x, map z up -> -y
 R = np.array([[0, -1, 0], [0, 0, -1], [1, 0, 0]], dtype=float)
 T_CAM_MAP = np.eye(4)

@@ -3,11 +3,11 @@ import math
 
 import numpy as np
 import pytest
-from sensor_msgs.msg import CameraInfo, Image
+from sensor_msgs.msg import Image
 from std_msgs.msg import Header
 
 from orchard_yolo import ros_conversions as rc
-from orchard_yolo.height import BoxHeight, Intrinsics
+from orchard_yolo.height import BoxHeight
 
 
 def _img(arr, encoding, pad=0, bigendian=0):
@@ -58,17 +58,6 @@ def test_depth_encodings():
     assert math.isnan(d[0, 0]) and math.isnan(d[1, 0]) and d[1, 1] == pytest.approx(3.0)
     with pytest.raises(rc.ImageError, match="depth encoding 'rgb8'"):
         rc.depth_to_meters(_img(RGB, "rgb8"))
-
-
-def test_camera_info_and_scaling():
-    info = CameraInfo(width=1280, height=720)
-    info.K = [900.0, 0, 640.0, 0, 910.0, 360.0, 0, 0, 1]
-    intr = rc.intrinsics_from_camera_info(info)
-    assert (intr.fx, intr.fy, intr.cx, intr.cy) == (900.0, 910.0, 640.0, 360.0)
-    s = rc.scaled_intrinsics(intr, 640, 360)
-    assert s.fx == pytest.approx(450.0) and s.cx == pytest.approx(319.75)
-    with pytest.raises(ValueError, match="no valid K"):
-        rc.intrinsics_from_camera_info(CameraInfo(width=640, height=480))
 
 
 def test_detection_messages():
