@@ -2,10 +2,12 @@
 of trees along the map x axis, looking at +y (the paper's data-collection view, sec. 5)."""
 import numpy as np
 
-from orchard_bringup.fusion.geometry import cluster_box, invert
+from orchard_bringup.fusion.geometry import cluster_box
+from orchard_plumbing.camera import PinholeCamera
+from orchard_plumbing.transforms import invert
 from orchard_bringup.fusion.records import Detection, DetectionFrame, TruthBox, TruthFrame, TruthTree
 
-INTR = dict(fx=600.0, fy=600.0, cx=319.5, cy=239.5, width=640, height=480)
+INTR = PinholeCamera(640, 480, 600.0, 600.0, 319.5, 239.5)
 R_MAP_OPTICAL = np.array([[1.0, 0, 0], [0, 0, 1.0], [0, -1.0, 0]])
 TREES = [TruthTree(id=i, x=1.5 * i, y=0.0, row=0, height=h, trunk_diameter=0.06, crown_width=1.0)
          for i, h in enumerate((1.8, 2.1, 1.6))]
@@ -25,7 +27,7 @@ def in_camera(T_map_cam, p_map):
 
 def true_box(T_map_cam, tree):
     return cluster_box(invert(T_map_cam), (tree.x, tree.y, 0.0), tree.height, tree.crown_width,
-                       (INTR["fx"], INTR["fy"], INTR["cx"], INTR["cy"]))
+                       INTR)
 
 
 def pcp_frame(stamp, T, trees, dh=0.0, extra=()):

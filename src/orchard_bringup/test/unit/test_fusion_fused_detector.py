@@ -2,10 +2,10 @@ import numpy as np
 
 from fusion_scene import INTR, TREES, T_map_camera, true_box
 from orchard_bringup.fusion.fused_detector import combine_height, fused_detection, gate_by_projection, gate_by_tree
-from orchard_bringup.fusion.geometry import invert
+from orchard_plumbing.transforms import invert
 from orchard_bringup.fusion.records import Detection
 
-K = (INTR["fx"], INTR["fy"], INTR["cx"], INTR["cy"])
+K = INTR
 
 
 def test_clusters_under_a_yolo_box_are_kept_others_rejected():

@@ -25,6 +25,7 @@ import subprocess
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
+from orchard_plumbing.camera import EDGE_OFFSET, PinholeCamera
 
 from .frames import load_index, load_owner
 
@@ -65,8 +66,8 @@ def label_points(points, owner, intr):
     ok = z > 1e-6
     u = np.full(len(points), -1, np.int64)
     v = np.full(len(points), -1, np.int64)
-    u[ok] = np.rint(intr["fx"] * points[ok, 0] / z[ok] + intr["cx"]).astype(np.int64)
-    v[ok] = np.rint(intr["fy"] * points[ok, 1] / z[ok] + intr["cy"]).astype(np.int64)
+    u[ok] = np.rint(intr.fx * points[ok, 0] / z[ok] + intr.cx).astype(np.int64)
+    v[ok] = np.rint(intr.fy * points[ok, 1] / z[ok] + intr.cy).astype(np.int64)
     h, w = owner.shape
     inside = ok & (u >= 0) & (u < w) & (v >= 0) & (v < h)
     lab = np.full(len(points), -100, np.int64)
@@ -86,9 +87,9 @@ def label_points(points, owner, intr):
 
 def roi_window(intr, cfg):
     """(col_min, col_max, row_min, row_max) in pixel-edge coordinates of the frustum ROI."""
-    hx = intr["fx"] * math.tan(math.radians(cfg.roi_half_angle_x_deg))
-    hy = intr["fy"] * math.tan(math.radians(cfg.roi_half_angle_y_deg))
-    cx, cy = intr["cx"] + 0.5, intr["cy"] + 0.5
+    hx = intr.fx * math.tan(math.radians(cfg.roi_half_angle_x_deg))
+    hy = intr.fy * math.tan(math.radians(cfg.roi_half_angle_y_deg))
+    cx, cy = intr.cx + EDGE_OFFSET, intr.cy + EDGE_OFFSET
     return cx - hx, cx + hx, cy - hy, cy + hy
 
 
@@ -98,7 +99,7 @@ def is_full(box, cfg):
 
 def score_frame(record, clusters_json, points, ids, owner, cfg):
     """FrameScore of one frame: the pipeline's clusters (JSON) against the frame truth."""
-    intr = record["intrinsics"]
+    intr = PinholeCamera.from_fields(record["intrinsics"])
     boxes = {b["tree_id"]: b for b in record["trees"]}
     full = {t for t, b in boxes.items() if is_full(b, cfg)}
     c0, c1, r0, r1 = roi_window(intr, cfg)

@@ -23,6 +23,7 @@ import os
 from dataclasses import dataclass
 
 import numpy as np
+from orchard_plumbing.camera import PinholeCamera, depth_to_points
 
 from .frames import FRAMES_INDEX, FORMAT_VERSION
 from .pcd_io import write_pcd
@@ -60,29 +61,21 @@ def read_camera_info_k(path):
         raise ExportError("%s: not a camera_info with width, height and K (%s)" % (path, exc))
     if len(k) != 9 or not (k[0] > 0.0 and k[4] > 0.0):
         raise ExportError("%s: K has no valid focal length" % path)
-    return dict(width=width, height=height, fx=k[0], fy=k[4], cx=k[2], cy=k[5])
+    return PinholeCamera(width, height, float(k[0]), float(k[4]), float(k[2]), float(k[5]))
 
 
 def depth_to_cloud(depth, intr, params=DepthToCloud()):
     """(H, W, 3) float32 organized cloud of a 16UC1 (raw units) or float (m) depth image."""
     depth = np.asarray(depth)
     h, w = depth.shape
-    if (w, h) != (intr["width"], intr["height"]):
-        raise ExportError("depth image %dx%d but camera_info %dx%d" % (w, h, intr["width"], intr["height"]))
+    if (w, h) != (intr.width, intr.height):
+        raise ExportError("depth image %dx%d but camera_info %dx%d" % (w, h, intr.width, intr.height))
     if depth.dtype == np.uint16:
         z = (depth.astype(np.float64) * params.depth_scale).astype(np.float32)
     else:
         z = depth.astype(np.float32)
     # The nodelet's arithmetic: ray factors in double, rounded to float, times the float depth.
-    xr = ((np.arange(w, dtype=np.float64) - intr["cx"]) / intr["fx"]).astype(np.float32)
-    yr = ((np.arange(h, dtype=np.float64) - intr["cy"]) / intr["fy"]).astype(np.float32)
-    valid = (z > 0.0) & np.isfinite(z) & (z >= params.depth_min) & (z <= params.depth_max)
-    cloud = np.empty((h, w, 3), np.float32)
-    cloud[..., 0] = xr[None, :] * z
-    cloud[..., 1] = yr[:, None] * z
-    cloud[..., 2] = z
-    cloud[~valid] = np.nan
-    return cloud
+    return depth_to_points(z, intr, params.depth_min, params.depth_max)
 
 
 def _read_json(path):
@@ -196,7 +189,7 @@ def convert_export(export, out_dir, splits=("test",), params=DepthToCloud(), pro
             T_map_optical=truth["camera"].get("T_map_depth_optical"),
             pitch_deg=float(np.degrees(truth["camera"]["base_link"]["gimbal_pitch"])),
             camera_height=truth["camera"].get("height_above_ground"), standoff=truth["camera"].get("standoff"),
-            intrinsics=intr, depth_max=truth.get("depth_range", [0.0, 3.0])[1],
+            intrinsics=intr.fields(), depth_max=truth.get("depth_range", [0.0, 3.0])[1],
             trees=[_box(r, offset) for r in truth["depth_trees"]]))
         if progress:
             progress(k + 1, len(samples))

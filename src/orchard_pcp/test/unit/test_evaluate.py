@@ -1,5 +1,6 @@
 """Section 8 scoring: clusters against the frame truth, precision, recall, per-tree height error."""
 import numpy as np
+from orchard_plumbing.camera import PinholeCamera
 
 from orchard_pcp import evaluate as ev
 
@@ -24,7 +25,7 @@ def test_label_points_projects_into_the_owner_image():
     owner = np.full((80, 100), -100, np.int16)
     owner[10:70, 40:60] = 3
     pts = points_on([20, 30, 5], [45, 50, 10])
-    lab, rows = ev.label_points(pts, owner, INTR)
+    lab, rows = ev.label_points(pts, owner, PinholeCamera.from_fields(INTR))
     assert lab.tolist() == [3, 3, -100]
     assert rows.tolist() == [20, 30, 5]
 

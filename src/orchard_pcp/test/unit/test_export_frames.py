@@ -10,6 +10,7 @@ import sys
 
 import cv2
 import numpy as np
+from orchard_plumbing.camera import PinholeCamera
 import pytest
 
 from orchard_pcp import evaluate as ev
@@ -60,7 +61,7 @@ def test_export_has_what_the_scoring_needs(png_export):
 
 
 def test_depth_to_cloud_is_the_nodelets_arithmetic():
-    intr = dict(width=4, height=3, fx=2.0, fy=4.0, cx=1.5, cy=1.0)
+    intr = PinholeCamera(4, 3, 2.0, 4.0, 1.5, 1.0)
     depth = np.array([[0, 1000, 2000, 65535], [50, 1500, 3000, 10000], [10001, 2500, 500, 99]], np.uint16)
     c = xf.depth_to_cloud(depth, intr)
     assert c.dtype == np.float32 and c.shape == (3, 4, 3)
@@ -70,11 +71,10 @@ def test_depth_to_cloud_is_the_nodelets_arithmetic():
     assert np.allclose(c[1, 2], [(2 - 1.5) / 2.0 * 3.0, 0.0, 3.0])
     assert np.allclose(c[0, 1], [(1 - 1.5) / 2.0 * 1.0, (0 - 1.0) / 4.0 * 1.0, 1.0])
     with pytest.raises(xf.ExportError):
-        xf.depth_to_cloud(depth, dict(intr, width=5))
+        xf.depth_to_cloud(depth, PinholeCamera(5, 3, 2.0, 4.0, 1.5, 1.0))
 
 
 def test_conversion_writes_the_evaluation_folder(png_export, converted):
-    from orchard_sim.camera_model import Intrinsics
     from orchard_sim.depth_noise import depth_to_cloud as sim_depth_to_cloud
     doc, out = converted
     assert load_index(out)["frames"] == doc["frames"]
@@ -93,7 +93,7 @@ def test_conversion_writes_the_evaluation_folder(png_export, converted):
         depth = cv2.imread(os.path.join(png_export, t["files"]["depth"]), cv2.IMREAD_ANYDEPTH)
         cloud = read_pcd(os.path.join(out, rec["name"] + ".pcd"))
         d = t["intrinsics"]["depth"]
-        expect = sim_depth_to_cloud(depth, Intrinsics(d["width"], d["height"], d["fx"], d["fy"], d["cx"], d["cy"]))
+        expect = sim_depth_to_cloud(depth, PinholeCamera.from_fields(d))
         assert cloud.shape == (180, 320, 3)
         assert np.array_equal(np.isnan(cloud[..., 2]), np.isnan(expect[..., 2]) | (expect[..., 2] < 0.1))
         ok = ~np.isnan(cloud[..., 2])

@@ -57,6 +57,21 @@ class PinholeCamera:
             raise ValueError("camera_info focal lengths fx=%r fy=%r are not positive" % (fx, fy))
         return cls(width, height, float(fx), float(fy), float(cx), float(cy))
 
+    @classmethod
+    def from_fields(cls, fields):
+        """The camera of a mapping with width, height, fx, fy, cx, cy (a frame record's JSON);
+        ValueError naming a missing or non-numeric one."""
+        try:
+            return cls(int(fields["width"]), int(fields["height"]), float(fields["fx"]), float(fields["fy"]),
+                       float(fields["cx"]), float(fields["cy"]))
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ValueError("camera intrinsics need numeric width, height, fx, fy, cx, cy: %s" % exc)
+
+    def fields(self):
+        """{width, height, fx, fy, cx, cy}: the inverse of ``from_fields``, for JSON records."""
+        return {"width": self.width, "height": self.height, "fx": self.fx, "fy": self.fy, "cx": self.cx,
+                "cy": self.cy}
+
     @property
     def K(self):
         return np.array([[self.fx, 0.0, self.cx], [0.0, self.fy, self.cy], [0.0, 0.0, 1.0]])

@@ -43,7 +43,7 @@ from orchard_pcp.evaluate import MatchConfig, roi_window
 from orchard_yolo.metrics import IOU_THRESHOLDS, evaluate_detections
 
 from .association import nearest_tree
-from .geometry import invert
+from orchard_plumbing.transforms import invert
 
 
 def is_full_tree(tb, min_visible, depth=False):
@@ -92,7 +92,7 @@ def depth_full_trees(truth_trees, truth_frame, T_map_depth, cfg):
 
 def roi_filter(trees, intr, half_x_deg, half_y_deg):
     """The truth boxes inside the PCP ROI's image window; all of them when intr is None.
-    intr: dict fx, fy, cx, cy of the colour camera."""
+    intr: the colour camera (PinholeCamera)."""
     if intr is None:
         return list(trees)
     c0, c1, r0, r1 = roi_window(intr, MatchConfig(roi_half_angle_x_deg=half_x_deg,

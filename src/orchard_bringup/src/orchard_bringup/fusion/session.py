@@ -18,7 +18,7 @@ from orchard_yolo.gate import GateTimeline
 from . import frame_eval
 from .association import leader_cluster, nearest_tree
 from .fused_detector import fused_detection, gate_by_projection, gate_by_tree
-from .geometry import invert, to_map
+from orchard_plumbing.transforms import invert, to_frame as to_map
 from .records import DetectionFrame, finite
 from .tree_fusion import QUANTITIES, cut_floors, fuse, method_stats
 
@@ -61,7 +61,7 @@ class FusionSession:
         self.gate = GateTimeline(use_gate)
         self.map_trees = None          # [TruthTree] from /trees/map
         self.truth_trees = None        # {id: TruthTree} from /sim/ground_truth/trees
-        self.color_intr = None         # dict fx, fy, cx, cy, width, height
+        self.color_intr = None         # the colour camera (orchard_plumbing PinholeCamera)
         self.views = []                # dicts: method, stamp, xy, values, confirmed
         self.stats = collections.OrderedDict()
         self.gated_frames = 0
@@ -93,8 +93,8 @@ class FusionSession:
         self.truth_trees = {t.id: t for t in trees}
         self._flush_pending()
 
-    def set_color_camera(self, intr):
-        self.color_intr = dict(intr)
+    def set_color_camera(self, cam):
+        self.color_intr = cam
 
     def set_gate(self, stamp, value):
         self.gate.set(stamp, value)
@@ -234,8 +234,8 @@ class FusionSession:
                     self.seen_depth.update(score["full"])   # fused frames are PCP frames: counted once
             else:
                 boxes, scores = payload
-                w = self.color_intr["width"] if self.color_intr else 0
-                h = self.color_intr["height"] if self.color_intr else 0
+                w = self.color_intr.width if self.color_intr else 0
+                h = self.color_intr.height if self.color_intr else 0
                 self.yolo_scores.setdefault(kind, frame_eval.YoloScore()).add(
                     boxes, scores, frame_eval.yolo_truth_boxes(tf, self.cfg, w, h))
         self.pending_eval = keep
@@ -267,7 +267,7 @@ class FusionSession:
         ydets = yolo.detections
         yscores = [d.confidence for d in ydets]
         if self.color_intr is not None and T_camera_map is not None and pcp.T_map_frame is not None:
-            intr = (self.color_intr["fx"], self.color_intr["fy"], self.color_intr["cx"], self.color_intr["cy"])
+            intr = self.color_intr
             pairs, projected = gate_by_projection(stems, [d.height for d in pcp.detections],
                                                   [d.width for d in pcp.detections], [d.box for d in ydets],
                                                   yscores, T_camera_map, intr, cfg.fused_gate_iou,
