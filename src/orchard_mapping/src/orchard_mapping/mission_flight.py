@@ -29,6 +29,7 @@ from orchard_msgs.srv import GetScoutingWaypoints, GetScoutingWaypointsRequest, 
 from sensor_msgs.msg import CameraInfo, PointCloud2
 from std_srvs.srv import SetBool, Trigger
 
+from orchard_plumbing import messages
 from orchard_mapping import evaluation
 from orchard_mapping.evaluation import TreeXY
 
@@ -36,13 +37,10 @@ SCOUTING_SERVICES = ("/drone/takeoff", "/drone/land", "/camera/enable", "/scouti
                      "/tree_localisation/localise_trees", "/octomap_server/save_map")
 
 
-def yaw_of(q):
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
-
-
 def trees_of(msg):
-    return [TreeXY(id=t.id, x=t.position.x, y=t.position.y, row=t.row, height=t.height,
-                   crown_width=t.crown_width) for t in msg.trees]
+    """The trees of an orchard_msgs/TreeArray as the evaluation takes them."""
+    return [TreeXY(id=t.id, x=t.x, y=t.y, row=t.row, height=t.height, crown_width=t.crown_width)
+            for t in messages.trees_from_msg(msg)]
 
 
 def cloud_xyz(msg):
@@ -113,7 +111,7 @@ class Flight:
                 self.flown += math.sqrt((p.x - self.odom[0]) ** 2 + (p.y - self.odom[1]) ** 2
                                         + (p.z - self.odom[2]) ** 2)
             self.odom = (p.x, p.y, p.z)
-            self.odom_yaw = yaw_of(msg.pose.pose.orientation)
+            self.odom_yaw = messages.yaw_of(msg.pose.pose.orientation)
             if not self.trail or math.dist(self.trail[-1], self.odom) >= self.trail_step:
                 self.trail.append(self.odom)
 
@@ -164,7 +162,7 @@ class Flight:
         for i, pose in enumerate(poses):
             if rospy.is_shutdown():
                 break
-            ok += self.fly(pose.position.x, pose.position.y, pose.position.z, yaw_of(pose.orientation), pitch,
+            ok += self.fly(pose.position.x, pose.position.y, pose.position.z, messages.yaw_of(pose.orientation), pitch,
                            speed)[0]
             if (i + 1) % 25 == 0:
                 rospy.loginfo("%s %s: %d / %d waypoints, sim time %.0f s", self.name, label, i + 1, len(poses),
@@ -303,7 +301,7 @@ def scout(flight, sp, output, truths=None, name="[mission_flight]", on_stage=Non
     trail_start = len(flight.trail)
     # Climb above the trees where we are, then go to the first waypoint at scouting altitude.
     if flight.odom is not None:
-        flight.fly(flight.odom[0], flight.odom[1], altitude, yaw_of(scouting_poses[0].orientation),
+        flight.fly(flight.odom[0], flight.odom[1], altitude, messages.yaw_of(scouting_poses[0].orientation),
                    math.radians(req.gimbal_angle), sp.speed)
     camera(True)
     flight.fly_poses(scouting_poses, math.radians(req.gimbal_angle), sp.speed, "scouting")
@@ -331,10 +329,10 @@ def scout(flight, sp, output, truths=None, name="[mission_flight]", on_stage=Non
         first = lane_poses[0]
         # Over the lane start at scouting altitude (above every crown), then straight down: the
         # lanes start half a row spacing outside the rows and beyond their ends.
-        flight.fly(first.position.x, first.position.y, altitude, yaw_of(first.orientation), 0.0, sp.speed)
+        flight.fly(first.position.x, first.position.y, altitude, messages.yaw_of(first.orientation), 0.0, sp.speed)
         flight.fly_poses(lane_poses, 0.0, sp.lane_speed, "lane pass")
         last = lane_poses[-1]
-        flight.fly(last.position.x, last.position.y, altitude, yaw_of(last.orientation), 0.0, sp.speed)
+        flight.fly(last.position.x, last.position.y, altitude, messages.yaw_of(last.orientation), 0.0, sp.speed)
         out.lane_time = rospy.get_time() - t0
         out.lane_flown_m = flight.flown - flown0
         out.lane_trail = list(flight.trail[lane_trail_start:])
@@ -442,7 +440,7 @@ def scout_plot_args(voxels, estimates, truths, direction, out, lane_pass):
     return dict(voxels=voxels, estimates=estimates, truths=truths,
                 row_lines=row_lines_from(estimates, direction) if direction is not None else [],
                 scouting=[(p.position.x, p.position.y) for p in out.scouting_poses],
-                collection=[(p.position.x, p.position.y, yaw_of(p.orientation))
+                collection=[(p.position.x, p.position.y, messages.yaw_of(p.orientation))
                             for p in out.loc.collection_waypoints.poses],
                 lane=[(p.position.x, p.position.y) for p in out.lane_poses] if lane_pass else [])
 

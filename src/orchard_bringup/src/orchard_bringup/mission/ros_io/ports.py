@@ -15,6 +15,7 @@ from std_msgs.msg import Int32
 from std_srvs.srv import SetBool, Trigger
 
 from orchard_mapping import evaluation
+from orchard_plumbing import messages
 from orchard_mapping import mission_flight as mf
 
 from ..executive import ScoutResult
@@ -29,7 +30,7 @@ WORLD_KEYS = ("rows", "trees_per_row", "row_spacing", "tree_spacing", "row_angle
 
 
 def pose_of(p):
-    return Pose(p.position.x, p.position.y, p.position.z, mf.yaw_of(p.orientation))
+    return Pose(p.position.x, p.position.y, p.position.z, messages.yaw_of(p.orientation))
 
 
 def stamped(pose, frame="map"):
