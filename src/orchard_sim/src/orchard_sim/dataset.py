@@ -486,7 +486,7 @@ def render_sample(cfg, spec, want_rgbd=None):
                     optical_centre=Tc[:3, 3].tolist(), height_above_ground=pose["h"],
                     standoff=pose.get("standoff"), facing_row=pose.get("row"),
                     T_map_color_optical=Tc.tolist(), pose_attempts=attempt + 1),
-        intrinsics=dict(color=_intr_dict(ci)),
+        intrinsics=dict(color=ci.fields()),
         image_size=[cfg.image_size, cfg.image_size],
         trees=records, n_labels=len(labels),
         units="m; boxes in colour-image pixel-edge coordinates [x_min, y_min, x_max, y_max] at full "
@@ -509,7 +509,7 @@ def _add_rgbd(cfg, ctx, cam, base, Tc, color_view, rng, sample):
     in_range = depth_in_range_fractions(dview, cam.depth_max)
     sample.depth, sample.cloud, sample.depth_owner = depth, cloud, dview.owner
     sample.cloud_rgb = cloud_rgb
-    sample.truth["intrinsics"]["depth"] = _intr_dict(di)
+    sample.truth["intrinsics"]["depth"] = di.fields()
     sample.truth["camera"]["T_map_depth_optical"] = Td.tolist()
     sample.truth["camera"]["T_color_depth"] = (invert(Tc) @ Td).tolist()
     sample.truth["depth_range"] = [cam.depth_min, cam.depth_max]
@@ -537,10 +537,6 @@ def owner_npz_bytes(owner):
     buf = io.BytesIO()
     np.savez_compressed(buf, owner=np.asarray(owner).astype(np.int16))
     return buf.getvalue()
-
-
-def _intr_dict(intr):
-    return dict(width=intr.width, height=intr.height, fx=intr.fx, fy=intr.fy, cx=intr.cx, cy=intr.cy)
 
 
 # --- writing --------------------------------------------------------------------------------------
@@ -622,8 +618,8 @@ def write_sample(out_dir, cfg, sample):
     rel = lambda p: os.path.relpath(p, out_dir)  # noqa: E731
     truth["files"] = dict(image=rel(paths["image"]), label=rel(paths["label"]))
     if sample.depth is not None:
-        di = _intr_from_dict(truth["intrinsics"]["depth"])
-        ci = _intr_from_dict(truth["intrinsics"]["color"])
+        di = PinholeCamera.from_fields(truth["intrinsics"]["depth"])
+        ci = PinholeCamera.from_fields(truth["intrinsics"]["color"])
         if cfg.rgbd == "png":
             atomic_write(paths["color"], _encode("png", bgr))
             atomic_write(paths["depth"], _encode("png", to_depth_image_mm(sample.depth)))
@@ -645,10 +641,6 @@ def write_sample(out_dir, cfg, sample):
     return dict(name=sample.spec.name, split=sample.spec.split, image=os.path.abspath(paths["image"]),
                 negative=sample.truth["negative"], labels=len(sample.labels),
                 rgbd=sample.depth is not None)
-
-
-def _intr_from_dict(d):
-    return PinholeCamera(int(d["width"]), int(d["height"]), d["fx"], d["fy"], d["cx"], d["cy"])
 
 
 def _render_and_write(job):
@@ -687,7 +679,7 @@ def export_dataset(cfg, out_dir, jobs=1, progress=True, overwrite=False, on_fram
                 label_rule=dict(min_in_image_fraction=LABEL_MIN_IN_IMAGE, min_visible_fraction=LABEL_MIN_VISIBLE,
                                 min_box_side_fraction=LABEL_MIN_SIDE, min_pixel_fraction=LABEL_MIN_PIXELS),
                 world_seeds=dict(train=cfg.world_seeds("train"), test=cfg.world_seeds("test")),
-                color_intrinsics=_intr_dict(stream_intrinsics("color", cfg.width, cfg.height)))
+                color_intrinsics=stream_intrinsics("color", cfg.width, cfg.height).fields())
     atomic_write(os.path.join(out_dir, CONFIG_FILE), json.dumps(meta, indent=1) + "\n")
     for pool in ("train", "test"):
         for k in range(cfg.n_worlds(pool)):
