@@ -77,6 +77,9 @@ class Latest:
                 self.cond.wait(min(left, 0.2))
         return None
 
+    def close(self):
+        self.sub.unregister()
+
 
 class Flight:
     """fly_to goals one at a time, with the odometry and collisions they cause.
@@ -445,10 +448,16 @@ def scout_plot_args(voxels, estimates, truths, direction, out, lane_pass):
                 lane=[(p.position.x, p.position.y) for p in out.lane_poses] if lane_pass else [])
 
 
-def occupied_voxels(timeout=10.0, latest=None):
-    """Occupied voxel centres (N, 3) from /octomap_point_cloud_centers (empty when none came)."""
-    latest = latest or Latest("/octomap_point_cloud_centers", PointCloud2)
-    msg = latest.wait(timeout)
+def occupied_voxels(timeout=10.0):
+    """Occupied voxel centres (N, 3) from /octomap_point_cloud_centers (empty when none came).
+
+    Subscribed only for this call: the mapper builds its latched centres for a subscriber that
+    connects, and none for a subscription kept between calls, which a large map makes costly."""
+    latest = Latest("/octomap_point_cloud_centers", PointCloud2)
+    try:
+        msg = latest.wait(timeout)
+    finally:
+        latest.close()
     return cloud_xyz(msg) if msg is not None else np.zeros((0, 3))
 
 

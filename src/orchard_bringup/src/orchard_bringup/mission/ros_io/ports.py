@@ -10,7 +10,6 @@ import rospy
 from geometry_msgs.msg import PoseStamped
 from orchard_msgs.msg import RecordingGate, TreeArray
 from orchard_msgs.srv import PlanPath, PlanPathRequest
-from sensor_msgs.msg import PointCloud2
 from std_msgs.msg import Int32
 from std_srvs.srv import SetBool, Trigger
 
@@ -51,7 +50,6 @@ class RosPorts:
         self.flight = flight or mf.Flight(tolerance=float(params.get("tolerance", 0.1)),
                                           goal_timeout=float(params.get("goal_timeout", 120.0)), name=NAME)
         self.truth_latest = mf.Latest("/sim/ground_truth/trees", TreeArray)
-        self.centers = mf.Latest("/octomap_point_cloud_centers", PointCloud2)
         self.pub_recording = rospy.Publisher(GATE_TOPIC, RecordingGate, queue_size=1, latch=True)
         self.pub_waypoint = rospy.Publisher("/mission/waypoint", Int32, queue_size=1, latch=True)
         self.pub_recording.publish(gate_message(False))
@@ -104,7 +102,7 @@ class RosPorts:
         self._home = self.flight.home
         estimates = mf.trees_of(out.loc.trees)
         final = evaluation.evaluate(estimates, truths, sp.match_distance)
-        voxels = mf.occupied_voxels(10.0, self.centers)
+        voxels = mf.occupied_voxels(10.0)
         direction = mf.row_direction(estimates)
         report = mf.localisation_report(sp, out, self.flight, truths, estimates, final, direction, None, False,
                                         voxels, rospy.get_time() - out.sim_start, time.time() - wall0)
@@ -220,7 +218,7 @@ class RosPorts:
         return list(self.flight.trail)
 
     def voxels(self):
-        return mf.occupied_voxels(5.0, self.centers)
+        return mf.occupied_voxels(5.0)
 
     def stopping(self):
         return rospy.is_shutdown()
