@@ -220,9 +220,15 @@ def info_main(argv=None):
     p = argparse.ArgumentParser(prog="info", description="Layers and parameters of the networks vs the paper's table 1.")
     p.add_argument("models", nargs="*", default=list(MODEL_NAMES))
     args = p.parse_args(argv)
-    print("%-14s %8s %12s %6s %12s   %s" % ("model", "layers", "conv layers", "yolo", "parameters", "paper (table 1)"))
+    summaries = []
     for name in args.models:
-        s = build_model(name).summary()
+        try:
+            summaries.append((name, build_model(name).summary()))
+        except (ValueError, OSError) as exc:        # a malformed or missing cfg (CfgError is a ValueError)
+            print("info: error: %s: %s" % (name, exc), file=sys.stderr)
+            return 2
+    print("%-14s %8s %12s %6s %12s   %s" % ("model", "layers", "conv layers", "yolo", "parameters", "paper (table 1)"))
+    for name, s in summaries:
         ref = PAPER_TABLE1.get(name)
         print("%-14s %8d %12d %6d %12d   %s" % (name, s["layers"], s["conv_layers"], s["yolo_layers"], s["parameters"],
                                               "%d layers, %.1e parameters" % (ref["layers"], ref["parameters"])

@@ -76,8 +76,15 @@ class OnnxRunner:
         so.execution_mode = ort.ExecutionMode.ORT_SEQUENTIAL
         so.graph_optimization_level = ort.GraphOptimizationLevel.ORT_ENABLE_ALL
         so.log_severity_level = 3
-        self.session = ort.InferenceSession(model_bytes_or_path, sess_options=so,
-                                            providers=["CPUExecutionProvider"])
+        what = model_bytes_or_path if isinstance(model_bytes_or_path, str) else "the ONNX model in memory"
+        if isinstance(model_bytes_or_path, str) and not os.path.isfile(model_bytes_or_path):
+            raise ValueError("%s: no such ONNX file" % model_bytes_or_path)
+        try:
+            self.session = ort.InferenceSession(model_bytes_or_path, sess_options=so,
+                                                providers=["CPUExecutionProvider"])
+        except Exception as exc:   # onnxruntime's own classes (InvalidProtobuf, Fail, ...), not ValueError
+            raise ValueError("%s is not an ONNX model onnxruntime can load: %s"
+                             % (what, str(exc).split(" : ")[-1].strip())) from exc
         self.input_name = self.session.get_inputs()[0].name
         shape = self.session.get_inputs()[0].shape
         self.img_size = shape[2] if isinstance(shape[2], int) else None

@@ -56,3 +56,16 @@ def test_info_and_evaluate_and_export(tmp_path, capsys):
     for f in ("m.onnx", "m.weights", "c.pt"):
         assert (tmp_path / f).exists()
     assert evaluate_main(["--weights", w, "--data", "/nonexistent", "--quiet"]) == 2
+
+
+def test_a_malformed_cfg_and_a_file_that_is_no_onnx_are_refused_by_name(tmp_path, capsys):
+    cfg = tmp_path / "bad.cfg"
+    cfg.write_text("[net]\nwidth=abc\n[convolutional]\nfilters=x\n")
+    assert info_main([str(cfg)]) == 2
+    err = capsys.readouterr().err
+    assert "info: error: %s" % cfg in err and "width='abc' is not an integer" in err
+    onnx = tmp_path / "bad.onnx"
+    onnx.write_bytes(bytes(range(100)))
+    data = make_dataset(str(tmp_path / "ds"), n_train=1, n_valid=1, n_test=1, size=64)
+    assert evaluate_main(["--weights", str(onnx), "--data", data, "--quiet"]) == 2
+    assert "bad.onnx is not an ONNX model onnxruntime can load" in capsys.readouterr().err
