@@ -280,3 +280,15 @@ def test_same_seed_same_files_any_jobs_other_seed_other_images(tmp_path):
     assert a["images/train/train_00000.jpg" if "images/train/train_00000.jpg" in a else
              "images/valid/train_00000.jpg"] != c.get("images/train/train_00000.jpg",
                                                       c.get("images/valid/train_00000.jpg"))
+
+
+def test_make_dataset_refuses_an_out_path_that_is_a_file(tmp_path):
+    import subprocess
+    import sys
+    target = tmp_path / "a_file"
+    target.write_text("keep me")
+    node = os.path.join(os.path.dirname(__file__), "..", "..", "nodes", "make_dataset")
+    res = subprocess.run([sys.executable, node, "--out", str(target)], capture_output=True, text=True, timeout=120)
+    assert res.returncode == 2
+    assert "--out %s exists and is not a folder" % target in res.stderr
+    assert target.read_text() == "keep me"
