@@ -19,7 +19,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from .config_check import ConfigError, check_range, dataclass_from_dict
+from orchard_plumbing.params import ConfigError, check_range, dataclass_from_dict
 from .depth_noise import DepthNoiseConfig
 
 # Optical frame axes expressed in camera_link: x_opt = -y_link, y_opt = -z_link, z_opt = x_link.

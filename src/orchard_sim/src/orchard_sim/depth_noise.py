@@ -11,7 +11,7 @@ from functools import lru_cache
 import cv2
 import numpy as np
 
-from .config_check import check_int, check_range, dataclass_from_dict
+from orchard_plumbing.params import check_int, check_range, dataclass_from_dict
 
 # Stand-in depth (m) for "no return" when looking for discontinuities: a tree against the sky
 # is an edge too.

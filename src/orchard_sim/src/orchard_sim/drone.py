@@ -20,7 +20,7 @@ from typing import Optional
 
 import numpy as np
 
-from .config_check import ConfigError, check_range, dataclass_from_dict
+from orchard_plumbing.params import ConfigError, check_range, dataclass_from_dict
 
 HALF_PI = math.pi / 2.0
 

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .config_check import ConfigError, check_int, check_range
+from orchard_plumbing.params import ConfigError, check_int, check_range
 
 # Rec. 709 luminance weights: colour temperature changes hue, not brightness.
 _LUMA = np.array([0.2126, 0.7152, 0.0722])

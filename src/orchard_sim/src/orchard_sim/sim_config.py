@@ -1,7 +1,7 @@
 """Configuration of the simulator loop (``config/sim.yaml``)."""
 from dataclasses import asdict, dataclass
 
-from .config_check import ConfigError, check_int, check_range, dataclass_from_dict
+from orchard_plumbing.params import ConfigError, check_int, check_range, dataclass_from_dict
 
 
 @dataclass

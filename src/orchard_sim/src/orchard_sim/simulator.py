@@ -13,7 +13,7 @@ import numpy as np
 from .camera_model import (Intrinsics, T_base_camera_link, T_link_color_optical, T_link_depth_optical,
                            T_map_base)
 from .collision import CollisionChecker
-from .config_check import ConfigError
+from orchard_plumbing.params import ConfigError
 from .camera_model import invert
 from .depth_noise import apply_depth_noise, coloured_cloud
 from .drone import DroneState, KinematicDrone

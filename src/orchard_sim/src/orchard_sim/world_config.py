@@ -6,7 +6,7 @@ trees, with the ground vegetation and background forest the paper's real data ha
 import dataclasses
 from dataclasses import dataclass
 
-from .config_check import ConfigError, check_choice, check_int, check_range, dataclass_from_dict
+from orchard_plumbing.params import ConfigError, check_choice, check_int, check_range, dataclass_from_dict
 
 SEASONS = ("leafy", "leafless")
 

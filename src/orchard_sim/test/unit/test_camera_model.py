@@ -9,7 +9,7 @@ import pytest
 import yaml
 
 from orchard_sim import camera_model as cm
-from orchard_sim.config_check import ConfigError
+from orchard_plumbing.params import ConfigError
 from orchard_sim.depth_noise import DepthNoiseConfig
 
 CONFIG = os.path.join(os.path.dirname(__file__), "..", "..", "config", "camera.yaml")

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from orchard_sim import camera_model as cm
-from orchard_sim.config_check import ConfigError
+from orchard_plumbing.params import ConfigError
 from orchard_sim.depth_noise import (DepthNoiseConfig, apply_depth_noise, colorize_cloud, depth_to_cloud,
                                      discontinuities, to_depth_image_mm)
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import yaml
 
-from orchard_sim.config_check import ConfigError
+from orchard_plumbing.params import ConfigError
 from orchard_sim.drone import (DroneConfig, DroneState, KinematicDrone, braking_speed,
                                wrap_angle)
 

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from orchard_sim.config_check import ConfigError
+from orchard_plumbing.params import ConfigError
 from orchard_sim.lighting import Lighting, color_temperature_rgb, lighting_for_day
 
 _LUMA = np.array([0.2126, 0.7152, 0.0722])

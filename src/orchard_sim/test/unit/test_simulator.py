@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from orchard_sim.camera_model import CameraConfig, StreamConfig, invert, project
-from orchard_sim.config_check import ConfigError
+from orchard_plumbing.params import ConfigError
 from orchard_sim.depth_noise import DepthNoiseConfig
 from orchard_sim.drone import DroneConfig
 from orchard_sim.goal import ABORTED, ACTIVE, PREEMPTED, SUCCEEDED, FlyToGoal

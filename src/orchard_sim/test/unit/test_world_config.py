@@ -5,7 +5,7 @@ import os
 import pytest
 import yaml
 
-from orchard_sim.config_check import ConfigError
+from orchard_plumbing.params import ConfigError
 from orchard_sim.world_config import WorldConfig
 
 WORLD_YAML = os.path.join(os.path.dirname(__file__), "..", "..", "config", "world.yaml")
