@@ -2,7 +2,7 @@ cmake_minimum_required(VERSION 3.10)
 project(orchard_yolo)
 
 # One dependency list for find_package and catkin_package (STYLE.md point 11).
-set(YOLO_DEPS orchard_msgs rospy sensor_msgs std_msgs geometry_msgs tf2_ros)
+set(YOLO_DEPS orchard_msgs orchard_plumbing rospy sensor_msgs std_msgs geometry_msgs tf2_ros)
 find_package(catkin REQUIRED COMPONENTS ${YOLO_DEPS})
 catkin_python_setup()
 catkin_package(CATKIN_DEPENDS ${YOLO_DEPS})

@@ -12,10 +12,11 @@ frame to 416x416, so the detector does the same by default (``resize_mode: stret
 trees with the proportions it was trained on; ``letterbox`` (aspect kept, grey borders, as
 Darknet's and PyTorch-YOLOv3's detectors do) is available for models trained that way.
 """
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass
 
 import cv2
 import numpy as np
+from orchard_plumbing.params import dataclass_from_dict
 
 from .boxes import postprocess
 
@@ -51,13 +52,8 @@ class DetectorConfig:
         return self
 
     @classmethod
-    def from_dict(cls, d):
-        names = {f.name for f in fields(cls)}
-        unknown = set(d) - names
-        if unknown:
-            raise DetectorConfigError("unknown detector key(s): %s (known: %s)"
-                                      % (", ".join(sorted(unknown)), ", ".join(sorted(names))))
-        return cls(**d).validate()
+    def from_dict(cls, d, prefix="detector/"):
+        return dataclass_from_dict(cls, dict(d), prefix).validate()
 
     def to_dict(self):
         return asdict(self)

@@ -16,6 +16,7 @@ import numpy as np
 import rospy
 import tf2_ros
 from orchard_msgs.msg import TreeArray, TreeDetection, TreeDetectionArray
+from orchard_plumbing.node_params import fail_bad_parameter, read_private_params
 from sensor_msgs.msg import CameraInfo, Image
 
 from . import ros_conversions as rc
@@ -23,6 +24,7 @@ from .annotate import annotate
 from .darknet_cfg import MODEL_NAMES, default_weights
 from .detect import DetectorConfig, detect
 from .height import HeightConfig, box_heights, scale_depth_to_image
+from .node_params import YoloNodeParams
 from .gate import GateTimeline
 from .stamp_buffer import StampBuffer
 from .tf_wait import TF_ERRORS, wait_for_transform, wait_wall
@@ -30,42 +32,33 @@ from .tf_wait import TF_ERRORS, wait_for_transform, wait_wall
 METHODS = {"yolov3-tiny": TreeDetection.METHOD_YOLOV3_TINY, "yolov3": TreeDetection.METHOD_YOLOV3}
 
 
-def _param_block(ns, cls):
-    """Dataclass from the private parameters under ns/ (the dataclass default for a missing key)."""
-    values = {}
-    for name in cls.__dataclass_fields__:
-        key = "~%s/%s" % (ns, name)
-        if rospy.has_param(key):
-            values[name] = rospy.get_param(key)
-    return cls.from_dict(values)
-
-
 class YoloDetectorNode:
     def __init__(self):
-        self.det_cfg = _param_block("detector", DetectorConfig)
-        self.height_cfg = _param_block("height", HeightConfig)
-        self.model_name = rospy.get_param("~model", "yolov3-tiny")
-        self.weights = rospy.get_param("~weights", "") or default_weights(self.model_name)
-        self.runtime = rospy.get_param("~runtime", "onnxruntime")
-        self.int8_model = rospy.get_param("~int8_model", "")
-        self.threads = int(rospy.get_param("~threads", 2))
-        self.map_frame = rospy.get_param("~map_frame", "map")
-        self.use_depth = bool(rospy.get_param("~use_depth", True))
-        self.depth_max_age = float(rospy.get_param("~depth_max_age", 0.1))
-        self.depth_buffer = int(rospy.get_param("~depth_buffer", 10))
-        self.depth_wait = float(rospy.get_param("~depth_wait", 0.3))
-        self.image_queue = int(rospy.get_param("~image_queue", 3))
-        if self.depth_buffer < 1 or self.image_queue < 1:
-            raise ValueError("depth_buffer (%d) and image_queue (%d) must be >= 1" % (self.depth_buffer,
-                                                                                    self.image_queue))
-        self.tf_timeout = float(rospy.get_param("~tf_timeout", 2.0))
-        self.min_image_side = int(rospy.get_param("~min_image_side", 32))
-        self.publish_annotated = bool(rospy.get_param("~publish_annotated", True))
-        self.throttle = float(rospy.get_param("~log_throttle", 5.0))
-        self.model_retry = float(rospy.get_param("~model_retry", 30.0))
+        p = read_private_params(YoloNodeParams, "yolo_detector")
+        try:
+            self.det_cfg = DetectorConfig.from_dict(p.detector, prefix="~detector/")
+            self.height_cfg = HeightConfig.from_dict(p.height)
+        except ValueError as exc:
+            fail_bad_parameter("yolo_detector", exc)
+        self.model_name = p.model
+        self.weights = p.weights or default_weights(self.model_name)
+        self.runtime = p.runtime
+        self.int8_model = p.int8_model
+        self.threads = p.threads
+        self.map_frame = p.map_frame
+        self.use_depth = p.use_depth
+        self.depth_max_age = p.depth_max_age
+        self.depth_buffer = p.depth_buffer
+        self.depth_wait = p.depth_wait
+        self.image_queue = p.image_queue
+        self.tf_timeout = p.tf_timeout
+        self.min_image_side = p.min_image_side
+        self.publish_annotated = p.publish_annotated
+        self.throttle = p.log_throttle
+        self.model_retry = p.model_retry
         # The mission's recording gate: frames it closes are not detected (no one counts them).
-        self.gate_topic = rospy.get_param("~gate_topic", "")
-        self.gate_wait = float(rospy.get_param("~gate_wait", 0.3))
+        self.gate_topic = p.gate_topic
+        self.gate_wait = p.gate_wait
         self.gate = GateTimeline()
         self.gated_out = 0
         self.method = METHODS.get(self.model_name, self.model_name)

@@ -2,13 +2,16 @@
 import json
 import os
 
+import pytest
 import yaml
+from orchard_plumbing.params import ConfigError, defaults, read_params
 
 from orchard_yolo.cli import CONFIG_DIR, evaluate_main, export_main, info_main
 from orchard_yolo.data import Augment
 from orchard_yolo.detect import DetectorConfig
 from orchard_yolo.height import HeightConfig
 from orchard_yolo.model import build_model
+from orchard_yolo.node_params import YoloNodeParams
 from orchard_yolo.checkpoint import save_model
 from orchard_yolo.train import TrainConfig
 from yolo_synthetic import make_dataset
@@ -21,12 +24,22 @@ def _yaml(name):
 
 def test_node_yaml_blocks_equal_dataclasses_and_keys():
     y = _yaml("yolo_detector.yaml")
-    assert y["detector"] == DetectorConfig().to_dict()
-    assert y["height"] == HeightConfig().to_dict()
-    for key in ("model", "weights", "runtime", "threads", "map_frame", "use_depth", "depth_max_age",
-                "tf_timeout", "min_image_side", "publish_annotated", "log_throttle", "model_retry", "int8_model",
-                "depth_buffer", "depth_wait", "image_queue", "gate_topic", "gate_wait"):
-        assert key in y, key
+    assert y.pop("detector") == DetectorConfig().to_dict()
+    assert y.pop("height") == HeightConfig().to_dict()
+    table = defaults(YoloNodeParams)
+    del table["detector"], table["height"]
+    assert y == table
+
+
+def test_node_table_refuses_a_misspelt_key_by_name():
+    with pytest.raises(ConfigError, match="~image_queu.*image_queue"):
+        read_params(YoloNodeParams, {"image_queu": 3}, prefix="~")
+    with pytest.raises(ConfigError, match="~threads"):
+        read_params(YoloNodeParams, {"threads": "2"}, prefix="~")
+    with pytest.raises(ConfigError, match="~detector/img_sise"):
+        DetectorConfig.from_dict({"img_sise": 416}, prefix="~detector/")
+    p = read_params(YoloNodeParams, _yaml("yolo_detector.yaml"), prefix="~")
+    assert p.image_queue == 3 and DetectorConfig.from_dict(p.detector) == DetectorConfig()
 
 
 def test_train_yaml_equals_dataclass():
