@@ -18,6 +18,7 @@ import re
 import zipfile
 
 import torch
+from orchard_plumbing import atomic_io
 
 FORMAT = "orchard_yolo"
 VERSION = 1
@@ -80,11 +81,7 @@ def _load_torch(path):
 
 
 def _atomic_save(obj, path):
-    folder = os.path.dirname(os.path.abspath(path))
-    os.makedirs(folder, exist_ok=True)
-    tmp = path + ".tmp"
-    torch.save(obj, tmp)
-    os.replace(tmp, path)
+    atomic_io.write_with(path, lambda tmp: torch.save(obj, tmp))
     return path
 
 

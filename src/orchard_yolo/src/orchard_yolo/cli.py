@@ -10,6 +10,8 @@ import os
 import sys
 from dataclasses import fields
 
+from orchard_plumbing import atomic_io
+
 from .darknet_cfg import MODEL_NAMES, PACKAGE_DIR
 
 CONFIG_DIR = os.path.join(PACKAGE_DIR, "config")
@@ -130,8 +132,7 @@ def evaluate_main(argv=None):
         out = dict(method=name, runtime=runtime, summary=summary, results=res,
                    report=report_entry(res, summary, runtime), weights=os.path.abspath(args.weights),
                    data=os.path.abspath(args.data))
-        with open(args.json, "w") as f:
-            json.dump(out, f, indent=1)
+        atomic_io.write_json(args.json, out, allow_nan=True)
         print("evaluate: wrote %s" % args.json)
     return 0
 
@@ -172,6 +173,9 @@ def export_main(argv=None):
     p.add_argument("--img-size", type=int, default=None, help="ONNX input size (default: yolo_detector.yaml detector/img_size)")
     args = p.parse_args(argv)
     try:
+        for target in (args.onnx, args.int8, args.darknet, args.compact):
+            if target:   # a device, FIFO, folder or link is refused before any model is loaded
+                atomic_io.check_target(target)
         model = load_model(args.model, args.weights)
         img = args.img_size or detector_config_from_yaml().img_size
         fp32 = args.onnx

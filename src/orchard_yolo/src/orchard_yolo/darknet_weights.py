@@ -20,12 +20,12 @@ the same network with another class count (COCO's 80): ``transfer_darknet_weight
 every layer except the head convolutions before each [yolo] layer, which is how the paper started
 from the COCO-pretrained weights (section 7) with a one-class head.
 """
-import os
 import struct
 from dataclasses import dataclass
 
 import numpy as np
 import torch
+from orchard_plumbing import atomic_io
 
 HEADER_VERSION_WRITTEN = (0, 2, 0)
 
@@ -193,9 +193,5 @@ def write_darknet_weights(model, path, seen=0):
         tensors.append(conv.weight)
         for t in tensors:
             parts.append(t.detach().cpu().float().numpy().astype("<f4").tobytes())
-    tmp = path + ".tmp"
-    with open(tmp, "wb") as f:
-        for p in parts:
-            f.write(p)
-    os.replace(tmp, path)
+    atomic_io.write_bytes(path, b"".join(parts))
     return path

@@ -21,6 +21,7 @@ import warnings
 import numpy as np
 import torch
 import torch.nn as nn
+from orchard_plumbing import atomic_io
 
 RUNTIMES = ("onnxruntime", "onnxruntime-int8", "torch")
 OPSET = 17
@@ -57,11 +58,7 @@ def export_onnx(model, path=None, img_size=416, fold=True, opset=OPSET):
     data = buf.getvalue()
     if path is None:
         return data
-    folder = os.path.dirname(os.path.abspath(path))
-    os.makedirs(folder, exist_ok=True)
-    with open(path + ".tmp", "wb") as f:
-        f.write(data)
-    os.replace(path + ".tmp", path)
+    atomic_io.write_bytes(path, data)
     return path
 
 
@@ -104,6 +101,7 @@ def quantize_int8(fp32_path, out_path, calibration, exclude_heads=True):
     import onnx
     from onnxruntime.quantization import CalibrationMethod, QuantFormat, QuantType, quantize_static
     from onnxruntime.quantization.shape_inference import quant_pre_process
+    atomic_io.check_target(out_path)   # before the scratch file beside it is written
     model = onnx.load(fp32_path)
     convs = [n for n in model.graph.node if n.op_type == "Conv"]
     exclude = []
@@ -122,12 +120,14 @@ def quantize_int8(fp32_path, out_path, calibration, exclude_heads=True):
     except Exception:  # pre-processing is an optimisation only
         src = fp32_path
     name = model.graph.input[0].name
-    quantize_static(src, out_path, _CalibrationReader(calibration, name), quant_format=QuantFormat.QDQ,
-                    per_channel=True, weight_type=QuantType.QInt8, activation_type=QuantType.QUInt8,
-                    op_types_to_quantize=["Conv"], nodes_to_exclude=exclude,
-                    calibrate_method=CalibrationMethod.MinMax)
-    if os.path.exists(pre):
-        os.unlink(pre)
+    try:
+        atomic_io.write_with(out_path, lambda tmp: quantize_static(
+            src, tmp, _CalibrationReader(calibration, name), quant_format=QuantFormat.QDQ, per_channel=True,
+            weight_type=QuantType.QInt8, activation_type=QuantType.QUInt8, op_types_to_quantize=["Conv"],
+            nodes_to_exclude=exclude, calibrate_method=CalibrationMethod.MinMax))
+    finally:
+        if os.path.exists(pre):
+            os.unlink(pre)
     return out_path, exclude
 
 

@@ -16,7 +16,6 @@ The paper trained from the COCO-pretrained Darknet weights with learning rate 1e
 official ``yolov3.weights`` / ``yolov3-tiny.weights``). Without pretrained weights a higher rate
 with warm-up and cosine decay is the better choice (README: the shipped weights).
 """
-import json
 import math
 import os
 import signal
@@ -26,6 +25,7 @@ from dataclasses import asdict, dataclass, field, fields
 
 import numpy as np
 import torch
+from orchard_plumbing import atomic_io
 
 from . import checkpoint as ckpt_io
 from .data import Augment, YoloDataset, collate
@@ -200,10 +200,10 @@ def plot_history(history, path, title="training"):
     ax1.set_title(title)
     fig.legend(loc="upper center", ncol=2, bbox_to_anchor=(0.5, 0.93), fontsize=8)
     fig.tight_layout()
-    tmp = path + ".tmp.png"
-    fig.savefig(tmp)
-    plt.close(fig)
-    os.replace(tmp, path)
+    try:
+        atomic_io.write_with(path, fig.savefig)
+    finally:
+        plt.close(fig)
 
 
 def _rng_state():
@@ -396,9 +396,7 @@ def _save_state(path, model, epoch, optimizer, history, cfg, best_map, batches_d
 
 
 def _write_json(path, obj):
-    with open(path + ".tmp", "w") as f:
-        json.dump(obj, f, indent=1)
-    os.replace(path + ".tmp", path)
+    atomic_io.write_json(path, obj, allow_nan=True)
 
 
 def _bar(cfg, total, initial, desc):

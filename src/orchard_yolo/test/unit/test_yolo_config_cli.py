@@ -69,3 +69,16 @@ def test_info_and_evaluate_and_export(tmp_path, capsys):
     for f in ("m.onnx", "m.weights", "c.pt"):
         assert (tmp_path / f).exists()
     assert evaluate_main(["--weights", w, "--data", "/nonexistent", "--quiet"]) == 2
+
+
+def test_export_refuses_a_device_or_a_link_before_writing(tmp_path, capsys):
+    w = str(tmp_path / "m.pt")
+    save_model(w, build_model("yolov3-tiny"))
+    link = tmp_path / "link.pt"
+    link.symlink_to(tmp_path / "elsewhere.pt")
+    targets = [str(link)] + (["/dev/full"] if os.path.exists("/dev/full") else [])
+    for target in targets:
+        assert export_main(["--weights", w, "--compact", target, "--img-size", "64"]) == 2
+        assert "refusing to write %s" % target in capsys.readouterr().err
+    assert link.is_symlink() and not (tmp_path / "elsewhere.pt").exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["link.pt", "m.pt"]
