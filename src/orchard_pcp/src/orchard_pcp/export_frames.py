@@ -23,6 +23,7 @@ import os
 from dataclasses import dataclass
 
 import numpy as np
+from orchard_plumbing import atomic_io
 
 from .frames import FRAMES_INDEX, FORMAT_VERSION
 from .pcd_io import write_pcd
@@ -190,7 +191,8 @@ def convert_export(export, out_dir, splits=("test",), params=DepthToCloud(), pro
             raise ExportError("%s: owner image %s but depth %s" % (name, owner.shape, cloud.shape[:2]))
         owner = np.where(owner >= 0, owner + offset, owner)
         write_pcd(os.path.join(out_dir, name + ".pcd"), cloud, compressed=False)
-        np.savez_compressed(os.path.join(out_dir, name + "_owner.npz"), owner=owner)
+        with atomic_io.open_atomic(os.path.join(out_dir, name + "_owner.npz"), "wb") as f:
+            np.savez_compressed(f, owner=owner)
         records.append(dict(
             name=name, split=split, world_seed=int(w["seed"]), day=w.get("day"),
             T_map_optical=truth["camera"].get("T_map_depth_optical"),
@@ -212,8 +214,5 @@ def convert_export(export, out_dir, splits=("test",), params=DepthToCloud(), pro
                   world_seeds=sorted({r["world_seed"] for r in records}), frames=len(records))
     doc = dict(format_version=FORMAT_VERSION, config=config, source=source, frame="camera_depth_optical_frame",
                world_trees=[t for _, trees in worlds.values() for t in trees], frames=records)
-    tmp = index_path + ".tmp"
-    with open(tmp, "w") as f:
-        json.dump(doc, f)
-    os.replace(tmp, index_path)
+    atomic_io.write_text(index_path, json.dumps(doc))
     return doc

@@ -9,6 +9,7 @@ compressed output is only produced by run-length style matches below.
 import struct
 
 import numpy as np
+from orchard_plumbing import atomic_io
 
 
 def _header(width, height, data):
@@ -124,7 +125,7 @@ def write_pcd(path, xyz, compressed=True):
     else:
         height, width = 1, len(xyz)
     pts = np.ascontiguousarray(xyz.reshape(-1, 3))
-    with open(path, "wb") as f:
+    with atomic_io.open_atomic(path, "wb") as f:
         if compressed:
             # binary_compressed: all x, then all y, then all z.
             raw = np.ascontiguousarray(pts.T).tobytes()
