@@ -5,6 +5,7 @@ ROS-free (matplotlib's Agg backend, no display needed).
 import math
 
 import numpy as np
+from orchard_plumbing import atomic_io
 
 
 def top_view_png(path, voxels=None, estimates=(), truths=(), row_lines=(), scouting=(), collection=(),
@@ -64,8 +65,10 @@ def top_view_png(path, voxels=None, estimates=(), truths=(), row_lines=(), scout
     ax.legend(loc="upper left", fontsize=7, framealpha=0.8)
     ax.set_title(title, fontsize=9)
     fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
+    try:
+        atomic_io.write_with(path, fig.savefig)
+    finally:
+        plt.close(fig)
 
 
 def row_lines_from(trees, direction):

@@ -19,6 +19,7 @@ import os
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
+from orchard_plumbing import atomic_io
 
 FRAMES_INDEX = "frames.json"
 FORMAT_VERSION = 1
@@ -162,15 +163,15 @@ def render_frames(cfg, out_dir, limit=None, compressed=True, progress=None):
     for frame in iter_frames(cfg, limit=limit, world=world):
         name = frame.record["name"]
         write_pcd(os.path.join(out_dir, name + ".pcd"), frame.cloud, compressed=compressed)
-        np.savez_compressed(os.path.join(out_dir, name + "_owner.npz"), owner=frame.owner)
+        with atomic_io.open_atomic(os.path.join(out_dir, name + "_owner.npz"), "wb") as f:
+            np.savez_compressed(f, owner=frame.owner)
         records.append(frame.record)
         if progress:
             progress(len(records), total)
     index_doc = dict(format_version=FORMAT_VERSION, config=asdict(cfg),
                      frame="camera_depth_optical_frame",
                      world_trees=[tree_to_dict(t) for t in world.trees], frames=records)
-    with open(os.path.join(out_dir, FRAMES_INDEX), "w") as f:
-        json.dump(index_doc, f)
+    atomic_io.write_text(os.path.join(out_dir, FRAMES_INDEX), json.dumps(index_doc))
     return records
 
 

@@ -12,6 +12,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from orchard_plumbing import atomic_io
 
 from .camera_model import CameraConfig, T_map_optical
 from .dataset import base_pose_for_optical, label_decision, stream_intrinsics, tree_image_fractions
@@ -104,7 +105,7 @@ def render_preview(world_cfg=None, path="world.png", camera=None, resolution=(12
                  % (world_cfg.rows, world_cfg.trees_per_row, len(world.trees), world_cfg.seed, world_cfg.season,
                     world_cfg.day, world_cfg.row_spacing, world_cfg.tree_spacing, world_cfg.row_angle,
                     min(heights), max(heights)), fontsize=14)
-    fig.savefig(path, dpi=dpi)
+    atomic_io.write_with(path, lambda tmp: fig.savefig(tmp, dpi=dpi))
     return dict(path=path, trees=len(world.trees), boxes=len(boxes), labelled=labelled,
                 camera=dict(x=x, y=y, height=hc, yaw=yaw, pitch=pitch),
                 valid_depth_fraction=float(np.mean(depth > 0)))

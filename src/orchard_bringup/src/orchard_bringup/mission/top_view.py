@@ -4,6 +4,7 @@ collection path and the data-collection waypoints by status."""
 import math
 
 import numpy as np
+from orchard_plumbing import atomic_io
 
 
 def mission_top_view(path, record, scout=None, voxels=None, ground_z_max=0.6):
@@ -63,5 +64,7 @@ def mission_top_view(path, record, scout=None, voxels=None, ground_z_max=0.6):
     # Below the axes: inside, the legend hides trees in the corner.
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.08), ncol=3, fontsize=7, framealpha=0.8)
     fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
+    try:
+        atomic_io.write_with(path, fig.savefig)
+    finally:
+        plt.close(fig)
