@@ -24,6 +24,6 @@ def test_unknown_key_and_bad_values_are_named():
         FusionConfig.from_params({"fused": {"gate_iou": 1.5}})
     with pytest.raises(ConfigError, match="fusion_yolo_height"):
         FusionConfig.from_params({"fusion": {"yolo_height": "laser"}})
-    with pytest.raises(ConfigError, match="expected float"):
+    with pytest.raises(ConfigError, match="association_gate.*finite number"):
         FusionConfig.from_params({"association": {"gate": "far"}})
     assert FusionConfig.from_params({"association": {"gate": 1}}).association_gate == 1.0

@@ -4,12 +4,11 @@ The YAML groups keys (``association: {gate: 0.6}``); here they are flat fields n
 ``<group>_<key>`` (``association_gate``). ``from_params`` flattens a nested dict (rosparam's
 ``~`` namespace or the YAML file) and refuses an unknown key or a value out of range, naming it.
 """
-import math
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass
 
+from orchard_plumbing.params import ConfigError, check_choice, check_int, check_range, read_params
 
-class ConfigError(ValueError):
-    """A parameter of the fusion that is unknown or out of range (the message names it)."""
+YOLO_HEIGHTS = ("paper", "depth")
 
 
 @dataclass
@@ -44,14 +43,11 @@ class FusionConfig:
 
     def validate(self):
         def rng(name, lo, hi, lo_open=False):
-            v = getattr(self, name)
-            if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v) \
-                    or v < lo or v > hi or (lo_open and v == lo):
-                raise ConfigError("%s = %r out of range %s%g, %g]" % (name, v, "(" if lo_open else "[", lo, hi))
+            check_range(name, getattr(self, name), lo, hi, low_open=lo_open)
         for n in ("association_gate", "association_cluster_radius", "fusion_sigma_floor_pcp",
                   "fusion_sigma_floor_yolo", "evaluation_tp_gate"):
             rng(n, 0.0, 10.0, lo_open=True)
-        rng("association_min_views", 1, 1000)
+        check_int("association_min_views", self.association_min_views, 1, 1000)
         rng("fusion_outlier_mad_k", 0.0, 100.0)
         rng("fused_gate_iou", 0.0, 1.0)
         rng("fused_min_confidence", 0.0, 1.0)
@@ -66,31 +62,18 @@ class FusionConfig:
         rng("evaluation_depth_max", 0.0, 100.0, lo_open=True)
         rng("evaluation_yolo_min_visible", 0.0, 1.0)
         rng("evaluation_yolo_min_side", 0.0, 1.0)
-        rng("evaluation_min_seen", 1, 1000)
-        if self.fusion_yolo_height not in ("paper", "depth"):
-            raise ConfigError("fusion_yolo_height = %r: paper | depth" % (self.fusion_yolo_height,))
+        check_int("evaluation_min_seen", self.evaluation_min_seen, 1, 1000)
+        check_choice("fusion_yolo_height", self.fusion_yolo_height, YOLO_HEIGHTS)
         if not isinstance(self.map_frame, str) or not self.map_frame:
-            raise ConfigError("map_frame must be a non-empty string")
+            raise ConfigError("map_frame", self.map_frame, "a non-empty frame name")
         return self
 
     @classmethod
     def from_params(cls, params, ignore=()):
-        """FusionConfig of a nested dict; keys in ``ignore`` (the node's own) are skipped."""
-        flat = flatten(params)
-        known = {f.name: f for f in fields(cls)}
-        values = {}
-        for k, v in flat.items():
-            if k in ignore or k.split("_")[0] in ignore:
-                continue
-            if k not in known:
-                raise ConfigError("unknown fusion parameter %r (known: %s)" % (k, ", ".join(sorted(known))))
-            default = known[k].default
-            if isinstance(default, float) and isinstance(v, int) and not isinstance(v, bool):
-                v = float(v)
-            if type(v) is not type(default):
-                raise ConfigError("%s = %r: expected %s" % (k, v, type(default).__name__))
-            values[k] = v
-        return cls(**values).validate()
+        """FusionConfig of a nested dict; keys in ``ignore`` (the node's own blocks) are skipped.
+        Unknown keys and wrong types are refused by orchard_plumbing.params.read_params."""
+        flat = {k: v for k, v in flatten(params).items() if k not in ignore and k.split("_")[0] not in ignore}
+        return read_params(cls, flat).validate()
 
     def as_dict(self):
         return asdict(self)
