@@ -44,7 +44,7 @@ def test_config_defaults_are_valid_and_errors_name_the_field():
         MissionConfig(record_time=0.0).validate()
     with pytest.raises(ConfigError, match=r"plan_attempts\[0\].planner"):
         MissionConfig.from_dict({"plan_attempts": [{"planner": "AStar", "time_limit": 1.0}]})
-    with pytest.raises(ConfigError, match="unknown mission parameter.*record_tme"):
+    with pytest.raises(ConfigError, match="unknown parameter .collection/record_tme.*record_time"):
         MissionConfig.from_dict({"record_tme": 2.0})
     with pytest.raises(ConfigError, match="inject_plan_failure"):
         MissionConfig.from_dict({"inject_plan_failure": ["x"]})

@@ -145,8 +145,10 @@ def test_config_names_bad_values():
         PlaybackConfig.from_dict(dict(bag="b", output="o", layout="kinect"))
     with pytest.raises(PlaybackError, match="camera_pitch"):
         PlaybackConfig.from_dict(dict(bag="b", output="o", camera_pitch=95))
-    with pytest.raises(PlaybackError, match="unknown playback parameter"):
+    with pytest.raises(PlaybackError, match="unknown parameter 'speed'.*known: .*bag, camera"):
         PlaybackConfig.from_dict(dict(bag="b", output="o", speed=2))
+    with pytest.raises(PlaybackError, match="unknown parameter 'topics/colour'.*known: aligned_depth, color"):
+        PlaybackConfig.from_dict(dict(bag="b", output="o", topics=dict(colour="/rgb")))
     with pytest.raises(PlaybackError, match="bag is empty"):
         PlaybackConfig.from_dict(dict(output="o"))
     with pytest.raises(PlaybackError, match="season is 'winter'"):

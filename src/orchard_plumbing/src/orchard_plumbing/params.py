@@ -94,15 +94,18 @@ def dataclass_from_dict(cls, values, prefix=""):
     return cls(**values)
 
 
-def param(default, doc="", kind=None, low=None, high=None, low_open=False, high_open=False, choices=None):
+def param(default, doc="", kind=None, low=None, high=None, low_open=False, high_open=False, choices=None,
+          required=False):
     """A table field: ``default`` is the parameter's one default (a list or dict is copied per instance).
 
     kind: bool, int, float, str, list, dict or a table (dataclass); None = the type of the default.
     low / high (+ low_open / high_open): the range of a number; choices: the allowed values.
+    required: the parameter has no default (pass None and its kind): read_params refuses its absence.
     """
     if kind is None:
         kind = type(default)
-    meta = dict(kind=kind, doc=doc, low=low, high=high, low_open=low_open, high_open=high_open, choices=choices)
+    meta = dict(kind=kind, doc=doc, low=low, high=high, low_open=low_open, high_open=high_open, choices=choices,
+                required=required)
     if dataclasses.is_dataclass(kind):
         return dataclasses.field(default_factory=kind, metadata=meta)
     if isinstance(default, (list, dict)):
@@ -156,6 +159,9 @@ def read_params(table, values, prefix="", ignore=()):
         raise ConfigError(prefix.rstrip("/") or "~", values, "a mapping of parameters")
     fields = {f.name: f for f in dataclasses.fields(table)}
     refuse_unknown(fields, values, prefix, ignore)
+    for name, f in fields.items():
+        if f.metadata.get("required") and name not in values:
+            raise ConfigError(prefix + name, None, "a value: the parameter is required (%s)" % f.metadata.get("doc"))
     kwargs = {}
     for name, value in values.items():
         if name in ignore:
@@ -183,12 +189,15 @@ def describe(table, prefix=""):
             lines.extend(describe(kind, prefix + f.name + "/"))
             continue
         default = f.default if f.default is not dataclasses.MISSING else f.default_factory()
+        if meta.get("required"):
+            default = "required"
         limits = ""
         if meta.get("choices") is not None:
             limits = " one of " + ", ".join(map(str, meta["choices"]))
         elif meta.get("low") is not None or meta.get("high") is not None:
             limits = " in " + _bounds_text(meta.get("low"), meta.get("high"), meta.get("low_open", False),
                                            meta.get("high_open", False))
-        lines.append("%s%s (%s, default %r%s) %s" % (prefix, f.name, kind.__name__, default, limits,
+        lines.append("%s%s (%s, default %s%s) %s" % (prefix, f.name, kind.__name__, default if meta.get("required")
+                                                    else repr(default), limits,
                                                     meta.get("doc", "")))
     return lines

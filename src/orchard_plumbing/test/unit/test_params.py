@@ -110,3 +110,17 @@ def test_describe_lists_every_parameter():
     assert len(lines) == 7
     assert lines[0].startswith("threads (int, default 2 in [1, inf]) CPU threads")
     assert lines[-1].startswith("inner/size (int, default 416")
+
+
+@dataclass
+class WithRequired:
+    length: float = param(None, "m, field length", kind=float, required=True, low=0.0, low_open=True)
+    speed: float = param(2.0, "m/s")
+
+
+def test_a_required_parameter_must_be_given():
+    assert read_params(WithRequired, {"length": 5}).length == 5.0
+    with pytest.raises(ConfigError) as err:
+        read_params(WithRequired, {"speed": 1.0}, prefix="~")
+    assert err.value.param == "~length" and "required" in str(err.value)
+    assert describe(WithRequired)[0].startswith("length (float, default required in (0.0, inf]) m, field length")

@@ -8,11 +8,10 @@ import math
 from dataclasses import dataclass, field, fields
 from typing import List
 
+from orchard_plumbing.params import ConfigError, check_choice, check_int, check_range, refuse_unknown
+
 PLANNERS = ("RRTConnect", "RRTstar", "InformedRRTstar", "BITstar")
-
-
-class ConfigError(ValueError):
-    """A bad parameter: the message names it and its allowed range."""
+PREFIX = "collection/"     # the block's parameters are ~collection/* of nodes/mission
 
 
 @dataclass
@@ -49,10 +48,7 @@ class MissionConfig:
 
     def validate(self):
         def rng(name, lo, hi, lo_open=False):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
-                    or v < lo or v > hi or (lo_open and v == lo):
-                raise ConfigError("%s = %r must be in %s%g, %g]" % (name, v, "(" if lo_open else "[", lo, hi))
+            check_range(PREFIX + name, getattr(self, name), lo, hi, low_open=lo_open)
         rng("record_time", 0.0, 3600.0, lo_open=True)
         rng("settle_time", 0.0, 600.0)
         rng("speed", 0.0, 20.0, lo_open=True)
@@ -60,39 +56,41 @@ class MissionConfig:
         rng("waypoint_tolerance", 0.0, 5.0, lo_open=True)
         rng("gimbal_pitch", -math.pi / 2, math.pi / 2)
         rng("path_simplify_tolerance", 0.0, 0.5)
-        rng("max_consecutive_fly_failures", 1, 1000)
+        self.max_consecutive_fly_failures = check_int(PREFIX + "max_consecutive_fly_failures",
+                                                      self.max_consecutive_fly_failures, 1, 1000)
         rng("return_altitude", 0.0, 100.0, lo_open=True)
-        rng("inject_plan_failure_attempts", -1, 1000)
+        self.inject_plan_failure_attempts = check_int(PREFIX + "inject_plan_failure_attempts",
+                                                      self.inject_plan_failure_attempts, -1, 1000)
         rng("max_range", 0.0, 100.0, lo_open=True)
         rng("hfov_deg", 0.0, 180.0, lo_open=True)
         rng("fusion_timeout", 0.0, 3600.0)
         rng("trail_step", 0.0, 10.0, lo_open=True)
+        for name in ("camera_in_transit", "reverse_if_closer"):
+            if not isinstance(getattr(self, name), bool):
+                raise ConfigError(PREFIX + name, getattr(self, name), "true or false")
         if not self.plan_attempts:
-            raise ConfigError("plan_attempts is empty: give at least one {planner, time_limit}")
+            raise ConfigError(PREFIX + "plan_attempts", self.plan_attempts,
+                              "at least one {planner, time_limit}")
         for i, a in enumerate(self.plan_attempts):
-            if a.planner not in PLANNERS:
-                raise ConfigError("plan_attempts[%d].planner = %r must be one of %s" % (i, a.planner, ", ".join(PLANNERS)))
-            if not isinstance(a.time_limit, (int, float)) or not (0.0 < a.time_limit <= 600.0):
-                raise ConfigError("plan_attempts[%d].time_limit = %r must be in (0, 600] s" % (i, a.time_limit))
+            where = "%splan_attempts[%d]" % (PREFIX, i)
+            check_choice(where + ".planner", a.planner, PLANNERS)
+            check_range(where + ".time_limit", a.time_limit, 0.0, 600.0, low_open=True)
         for i in self.inject_plan_failure:
             if isinstance(i, bool) or not isinstance(i, int) or i < 0:
-                raise ConfigError("inject_plan_failure = %r must list tour indices >= 0" % (self.inject_plan_failure,))
+                raise ConfigError(PREFIX + "inject_plan_failure", self.inject_plan_failure, "tour indices >= 0")
         return self
 
     @classmethod
     def from_dict(cls, d):
         """From a parameter dict (unknown keys are refused: a typo must not pass silently)."""
         d = dict(d or {})
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(d) - known)
-        if unknown:
-            raise ConfigError("unknown mission parameter(s): %s (known: %s)" % (", ".join(unknown), ", ".join(sorted(known))))
+        refuse_unknown([f.name for f in fields(cls)], d, PREFIX)
         if "plan_attempts" in d:
             attempts = []
             for i, a in enumerate(d["plan_attempts"] or []):
                 if not isinstance(a, dict) or set(a) - {"planner", "time_limit"} or "planner" not in a:
-                    raise ConfigError("plan_attempts[%d] = %r must be {planner: NAME, time_limit: S}" % (i, a))
-                attempts.append(PlanAttempt(str(a["planner"]), float(a.get("time_limit", 1.0))))
+                    raise ConfigError("%splan_attempts[%d]" % (PREFIX, i), a, "{planner: NAME, time_limit: S}")
+                attempts.append(PlanAttempt(a["planner"], a.get("time_limit", 1.0)))
             d["plan_attempts"] = attempts
         if "inject_plan_failure" in d:
             v = d["inject_plan_failure"]
@@ -103,10 +101,7 @@ class MissionConfig:
             try:
                 d["inject_plan_failure"] = [int(x) for x in v]
             except (TypeError, ValueError):
-                raise ConfigError("inject_plan_failure = %r must list tour indices >= 0" % (v,))
-        for name in ("inject_plan_failure_attempts", "max_consecutive_fly_failures"):
-            if isinstance(d.get(name), float) and d[name].is_integer():
-                d[name] = int(d[name])
+                raise ConfigError(PREFIX + "inject_plan_failure", v, "tour indices >= 0")
         return cls(**d).validate()
 
     def injected_failures(self, index) -> int:

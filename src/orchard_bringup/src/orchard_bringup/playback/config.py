@@ -1,6 +1,8 @@
 """PlaybackConfig: the parameters of nodes/playback (config/playback.yaml documents each key)."""
 from dataclasses import asdict, dataclass, field, fields
 
+from orchard_plumbing.params import ConfigError, refuse_unknown
+
 from .errors import PlaybackError
 from .layout import PlanOptions, TopicOverrides
 
@@ -43,18 +45,15 @@ class PlaybackConfig:
     def from_dict(cls, values):
         """Config from a flat or nested dict (ROS parameters); unknown keys are an error."""
         values = dict(values)
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(values) - known)
-        if unknown:
-            raise PlaybackError("unknown playback parameter(s): %s (known: %s)"
-                                % (", ".join(unknown), ", ".join(sorted(known))))
-        topics = values.pop("topics", None) or {}
+        topics = values.get("topics", None) or {}
         if not isinstance(topics, dict):
             raise PlaybackError("parameter topics must be a mapping, got %r" % (topics,))
-        tknown = {f.name for f in fields(TopicOverrides)}
-        if set(topics) - tknown:
-            raise PlaybackError("unknown topics/ key(s): %s (known: %s)"
-                                % (", ".join(sorted(set(topics) - tknown)), ", ".join(sorted(tknown))))
+        try:
+            refuse_unknown([f.name for f in fields(cls)], values)
+            refuse_unknown([f.name for f in fields(TopicOverrides)], topics, prefix="topics/")
+        except ConfigError as exc:
+            raise PlaybackError(str(exc)) from exc
+        values.pop("topics", None)
         cfg = cls(topics=TopicOverrides(**{k: str(v) for k, v in topics.items()}))
         for k, v in values.items():
             default = getattr(cfg, k)

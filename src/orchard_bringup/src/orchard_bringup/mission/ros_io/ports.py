@@ -16,6 +16,7 @@ from std_srvs.srv import SetBool, Trigger
 
 from orchard_mapping import evaluation
 from orchard_mapping import mission_flight as mf
+from orchard_mapping.scout_params import as_scout_dict
 
 from ..executive import ScoutResult
 from ..geometry import Pose
@@ -44,11 +45,11 @@ def stamped(pose, frame="map"):
 
 class RosPorts:
     def __init__(self, params, output, recorder, flight=None):
+        """params: the node's node_params.MissionNodeParams."""
         self.p = params
         self.output = output
         self.recorder = recorder
-        self.flight = flight or mf.Flight(tolerance=float(params.get("tolerance", 0.1)),
-                                          goal_timeout=float(params.get("goal_timeout", 120.0)), name=NAME)
+        self.flight = flight or mf.Flight(tolerance=params.tolerance, goal_timeout=params.goal_timeout, name=NAME)
         self.truth_latest = mf.Latest("/sim/ground_truth/trees", TreeArray)
         self.centers = mf.Latest("/octomap_point_cloud_centers", PointCloud2)
         self.pub_recording = rospy.Publisher(GATE_TOPIC, RecordingGate, queue_size=1, latch=True)
@@ -61,8 +62,8 @@ class RosPorts:
     # --- set-up ----------------------------------------------------------------------------
     def wait_ready(self):
         rospy.loginfo("%s waiting for the simulator, mapping, localisation and planner", NAME)
-        mf.wait_for_scouting_services(self.flight, float(self.p.get("ready_timeout", 300.0)))
-        rospy.wait_for_service("/plan_path", timeout=float(self.p.get("ready_timeout", 300.0)))
+        mf.wait_for_scouting_services(self.flight, self.p.ready_timeout)
+        rospy.wait_for_service("/plan_path", timeout=self.p.ready_timeout)
         self._truth_msg = mf.truth_trees(120.0, self.truth_latest)
 
     def world(self):
@@ -95,7 +96,7 @@ class RosPorts:
 
     # --- scouting and localisation (orchard_mapping.mission_flight) -------------------------
     def scout(self, on_stage):
-        sp = mf.ScoutParams.from_params(self.p)
+        sp = mf.ScoutParams.from_params(as_scout_dict(self.p))
         truths = mf.trees_of(self._truth_msg)
         wall0 = time.time()
         out = mf.scout(self.flight, sp, self.output, truths, NAME, on_stage=on_stage)
@@ -149,7 +150,7 @@ class RosPorts:
         req = PlanPathRequest()
         req.start, req.goal = stamped(start), stamped(goal)
         req.planner, req.time_limit = planner, float(time_limit)
-        timeout = float(time_limit) + float(self.p.get("plan_call_timeout", 60.0))
+        timeout = float(time_limit) + self.p.plan_call_timeout
         rospy.wait_for_service("/plan_path", timeout=timeout)
         res = rospy.ServiceProxy("/plan_path", PlanPath)(req)
         rospy.loginfo("%s plan_path %s (%.1f s): %s", NAME, planner, time_limit,

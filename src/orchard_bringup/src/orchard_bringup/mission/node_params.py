@@ -1,0 +1,18 @@
+"""nodes/mission's private parameters (config/mission.yaml documents each): the scouting flight's,
+shared with orchard_mapping's scout_and_map, the mission's own timeouts and bag settings, and the
+`collection` block, parsed by config.MissionConfig."""
+from dataclasses import dataclass
+
+from orchard_mapping.scout_params import ScoutFlightParams
+from orchard_plumbing.params import param
+
+
+@dataclass
+class MissionNodeParams(ScoutFlightParams):
+    ready_timeout: float = param(300.0, "s of wall time to wait for the simulator, mapping and planner",
+                                 low=0.0, low_open=True)
+    plan_call_timeout: float = param(60.0, "s of wall time a /plan_path call may take beyond its time limit",
+                                     low=0.0, low_open=True)
+    bag_compression: str = param("lz4", "chunk compression of mission.bag: none | lz4 | bz2 (checked by "
+                                 "ros_io.bag_recorder)")
+    collection: dict = param({}, "~collection/*: config.MissionConfig")
