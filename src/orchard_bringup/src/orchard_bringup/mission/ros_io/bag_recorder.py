@@ -19,6 +19,7 @@ import threading
 import rosbag
 import rospy
 from orchard_msgs.msg import RecordingGate
+from orchard_plumbing import atomic_io
 
 from ...recording_gate import GATE_TOPIC
 
@@ -56,6 +57,10 @@ class BagRecorder:
         self.compression = compression
         self.path = path
         self.active_path = path + ".active"
+        # rosbag writes the file itself (then renamed by close()): refuse a device, FIFO, folder or
+        # link there now, as atomic_io does for every other output.
+        atomic_io.check_target(self.path)
+        atomic_io.check_target(self.active_path)
         # Re-entrant: subscribing to a latched topic the node already receives calls the callback
         # at once, in the subscribing thread.
         self.lock = threading.RLock()
