@@ -18,9 +18,9 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from orchard_plumbing.camera import PinholeCamera
+from orchard_plumbing.params import ConfigError, check_range, dataclass_from_dict
 from orchard_plumbing.transforms import transform as _transform
 
-from .config_check import ConfigError, check_range, dataclass_from_dict
 from .depth_noise import DepthNoiseConfig
 
 # Optical frame axes expressed in camera_link: x_opt = -y_link, y_opt = -z_link, z_opt = x_link.

@@ -12,7 +12,7 @@ import cv2
 import numpy as np
 from orchard_plumbing.camera import depth_to_points
 
-from .config_check import check_int, check_range, dataclass_from_dict
+from orchard_plumbing.params import check_int, check_range, dataclass_from_dict
 
 # Stand-in depth (m) for "no return" when looking for discontinuities: a tree against the sky
 # is an edge too.

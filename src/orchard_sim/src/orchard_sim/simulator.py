@@ -16,7 +16,7 @@ from orchard_plumbing.transforms import invert
 from .camera_model import (T_base_camera_link, T_link_color_optical, T_link_depth_optical,
                            T_map_base)
 from .collision import CollisionChecker
-from .config_check import ConfigError
+from orchard_plumbing.params import ConfigError
 from .depth_noise import apply_depth_noise, coloured_cloud
 from .drone import DroneState, KinematicDrone
 from .frame_truth import TreeVertexIndex, tree_boxes
