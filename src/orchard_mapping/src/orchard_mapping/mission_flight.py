@@ -16,7 +16,7 @@ import threading
 import time
 import warnings
 from dataclasses import dataclass, field
-from typing import Dict, List, Optional
+from typing import Dict, List
 
 import actionlib
 import numpy as np
@@ -32,6 +32,7 @@ from std_srvs.srv import SetBool, Trigger
 from orchard_plumbing import messages
 from orchard_mapping import evaluation
 from orchard_mapping.evaluation import TreeXY
+from orchard_mapping.scout_params import SCOUTING_CLEARANCE
 
 SCOUTING_SERVICES = ("/drone/takeoff", "/drone/land", "/camera/enable", "/scouting/get_scouting_waypoints",
                      "/tree_localisation/localise_trees", "/octomap_server/save_map")
@@ -212,7 +213,7 @@ class ScoutParams:
     field_length: float
     field_width: float
     tallest_tree: float
-    clearance: float = 0.5          # sec. 4.1: h_d - h_tree_max
+    clearance: float = SCOUTING_CLEARANCE   # sec. 4.1: h_d - h_tree_max
     fov_horizontal: float = 87.0    # deg; <= 0: from /camera/depth/camera_info
     gimbal_angle: float = 90.0      # deg, 90 = down
     margin: float = 0.0
@@ -224,15 +225,15 @@ class ScoutParams:
 
     @classmethod
     def from_params(cls, p):
-        """From scout_and_map's private parameters (~field_length, ..., ~scouting/*)."""
-        s = p.get("scouting", {})
+        """From the checked parameters of scout_params (as_scout_dict): every key is there, with
+        its one default stated in scout_params."""
+        s = p["scouting"]
         return cls(field_length=float(p["field_length"]), field_width=float(p["field_width"]),
-                   tallest_tree=float(p["tallest_tree"]), clearance=float(s.get("clearance", 0.5)),
-                   fov_horizontal=float(s.get("fov_horizontal", 87.0)),
-                   gimbal_angle=float(s.get("gimbal_angle", 90.0)), margin=float(s.get("margin", 0.0)),
-                   speed=float(p.get("speed", 2.0)), lane_pass=bool(p.get("lane_pass", True)),
-                   lane_speed=float(p.get("lane_speed", 1.0)), settle_time=float(p.get("settle_time", 1.5)),
-                   match_distance=float(p.get("match_distance", 0.75)))
+                   tallest_tree=float(p["tallest_tree"]), clearance=float(s["clearance"]),
+                   fov_horizontal=float(s["fov_horizontal"]), gimbal_angle=float(s["gimbal_angle"]),
+                   margin=float(s["margin"]), speed=float(p["speed"]), lane_pass=bool(p["lane_pass"]),
+                   lane_speed=float(p["lane_speed"]), settle_time=float(p["settle_time"]),
+                   match_distance=float(p["match_distance"]))
 
 
 @dataclass

@@ -22,9 +22,10 @@ A box that touches the top or bottom image border does not hold the whole tree: 
 NaN when ``require_full_box`` (the paper measured trees seen whole).
 """
 import math
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass
 
 import numpy as np
+from orchard_plumbing.params import ConfigError, dataclass_from_dict
 
 NAN = float("nan")
 
@@ -69,11 +70,10 @@ class HeightConfig:
 
     @classmethod
     def from_dict(cls, d):
-        names = {f.name for f in fields(cls)}
-        unknown = set(d) - names
-        if unknown:
-            raise HeightConfigError("unknown height key(s): %s" % ", ".join(sorted(unknown)))
-        return cls(**d).validate()
+        try:
+            return dataclass_from_dict(cls, d, prefix="height/").validate()
+        except ConfigError as exc:       # an unknown key, named with the known ones
+            raise HeightConfigError(str(exc)) from exc
 
     def to_dict(self):
         return asdict(self)
