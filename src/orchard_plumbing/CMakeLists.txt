@@ -10,6 +10,10 @@ include_directories(include ${catkin_INCLUDE_DIRS})
 
 if(CATKIN_ENABLE_TESTING)
   orchard_add_pytest(test/unit)
+  # The C++ headers, master-free: cloud check, parameter reader, depth to points, rotations.
+  catkin_add_gtest(test_plumbing_headers test/gtest/main.cpp test/gtest/test_cloud_check.cpp
+    test/gtest/test_params.cpp test/gtest/test_depth_to_points.cpp test/gtest/test_rotation.cpp)
+  target_link_libraries(test_plumbing_headers ${catkin_LIBRARIES})
 endif()
 
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})

@@ -20,4 +20,5 @@
   <depend>tf_conversions</depend>
   <exec_depend>python3-numpy</exec_depend>
   <test_depend>rosunit</test_depend>
+  <test_depend>gtest</test_depend>
 </package>

@@ -1,0 +1,93 @@
+// Depth image + CameraInfo -> points: the pinhole back-projection and each refusal named.
+#include <cstring>
+
+#include <gtest/gtest.h>
+
+#include "orchard_plumbing/depth_to_points.h"
+
+namespace orchard_plumbing
+{
+namespace
+{
+sensor_msgs::Image depthImage()
+{
+  sensor_msgs::Image img;
+  img.width = 4;
+  img.height = 3;
+  img.encoding = sensor_msgs::image_encodings::TYPE_16UC1;
+  img.step = 8;
+  img.data.assign(24, 0);
+  const std::uint16_t mm = 2000;
+  std::memcpy(&img.data[1 * 8 + 3 * 2], &mm, 2);  // row 1, col 3
+  return img;
+}
+
+sensor_msgs::CameraInfo cameraInfo()
+{
+  sensor_msgs::CameraInfo info;
+  info.width = 4;
+  info.height = 3;
+  info.K = { 100.0, 0.0, 1.5, 0.0, 100.0, 1.0, 0.0, 0.0, 1.0 };
+  return info;
+}
+}  // namespace
+
+TEST(DepthToPoints, BackProjectsWithK)
+{
+  const sensor_msgs::Image img = depthImage();
+  image_geometry::PinholeCameraModel model;
+  ASSERT_EQ(checkDepthImage(img), "");
+  ASSERT_EQ(cameraModelFor(img, cameraInfo(), &model), "");
+  std::vector<float> xyz(3 * 12, -1.0f);
+  std::size_t invalid = 0;
+  const std::size_t valid = depthToPoints(
+      img, model, DepthWindow(),
+      [&](std::size_t i, float x, float y, float z) {
+        xyz[3 * i] = x;
+        xyz[3 * i + 1] = y;
+        xyz[3 * i + 2] = z;
+      },
+      [&](std::size_t) { ++invalid; });
+  EXPECT_EQ(valid, 1u);
+  EXPECT_EQ(invalid, 11u);
+  const std::size_t i = 1 * 4 + 3;
+  EXPECT_FLOAT_EQ(xyz[3 * i + 2], 2.0f);
+  EXPECT_FLOAT_EQ(xyz[3 * i], (3 - 1.5f) / 100.0f * 2.0f);
+  EXPECT_FLOAT_EQ(xyz[3 * i + 1], 0.0f);
+}
+
+TEST(DepthToPoints, DepthWindowInvalidatesFarPoints)
+{
+  const sensor_msgs::Image img = depthImage();
+  image_geometry::PinholeCameraModel model;
+  ASSERT_EQ(cameraModelFor(img, cameraInfo(), &model), "");
+  DepthWindow window;
+  window.max = 1.5;
+  EXPECT_EQ(depthToPoints(img, model, window, [](std::size_t, float, float, float) {}, [](std::size_t) {}), 0u);
+}
+
+TEST(DepthToPoints, RefusalsNameTheProblem)
+{
+  sensor_msgs::Image img = depthImage();
+  img.encoding = "rgb8";
+  EXPECT_NE(checkDepthImage(img).find("encoding"), std::string::npos);
+  img = depthImage();
+  img.step = 6;
+  EXPECT_NE(checkDepthImage(img).find("step"), std::string::npos);
+  img = depthImage();
+  img.data.resize(10);
+  EXPECT_NE(checkDepthImage(img).find("data size"), std::string::npos);
+  img = depthImage();
+  img.width = 0;
+  EXPECT_NE(checkDepthImage(img).find("empty"), std::string::npos);
+
+  image_geometry::PinholeCameraModel model;
+  sensor_msgs::CameraInfo info = cameraInfo();
+  info.width = 8;
+  EXPECT_NE(cameraModelFor(depthImage(), info, &model).find("camera_info is 8x3"), std::string::npos);
+  info = cameraInfo();
+  info.K[0] = 0.0;
+  EXPECT_NE(cameraModelFor(depthImage(), info, &model).find("focal length"), std::string::npos);
+}
+
+}  // namespace orchard_plumbing
