@@ -9,7 +9,7 @@ endif()
 add_compile_options(-Wall -Wextra)
 
 set(CATKIN_DEPS roscpp nodelet pluginlib sensor_msgs geometry_msgs visualization_msgs std_msgs
-  tf2 tf2_ros orchard_msgs)
+  tf2 tf2_ros orchard_msgs orchard_plumbing image_geometry)
 find_package(catkin REQUIRED COMPONENTS ${CATKIN_DEPS})
 # PCL's io component pulls VTK, whose CMake config needs MPI found first on Debian 12.
 find_package(MPI COMPONENTS C)

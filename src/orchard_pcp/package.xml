@@ -17,6 +17,8 @@
   <depend>tf2</depend>
   <depend>tf2_ros</depend>
   <depend>orchard_msgs</depend>
+  <depend>orchard_plumbing</depend>
+  <depend>image_geometry</depend>
   <depend>libpcl-all-dev</depend>
   <depend>eigen</depend>
   <!-- libyaml (C, Debian libyaml-dev, in scripts/debian-packages.txt) reads config/pcp.yaml in the core. -->

@@ -1,7 +1,9 @@
 #include "orchard_pcp/ros/conversions.h"
 
+#include <image_geometry/pinhole_camera_model.h>
+#include <orchard_plumbing/cloud_check.h>
+#include <orchard_plumbing/depth_to_points.h>
 #include <sensor_msgs/PointField.h>
-#include <sensor_msgs/image_encodings.h>
 
 #include <cmath>
 #include <cstring>
@@ -11,96 +13,33 @@ namespace orchard_pcp {
 namespace conversions {
 namespace {
 
-struct FieldRef {
-  std::uint32_t offset = 0;
-  std::uint8_t datatype = 0;
-  bool found = false;
-};
-
-std::size_t fieldSize(std::uint8_t datatype) {
-  switch (datatype) {
-    case sensor_msgs::PointField::INT8:
-    case sensor_msgs::PointField::UINT8:
-      return 1;
-    case sensor_msgs::PointField::INT16:
-    case sensor_msgs::PointField::UINT16:
-      return 2;
-    case sensor_msgs::PointField::INT32:
-    case sensor_msgs::PointField::UINT32:
-    case sensor_msgs::PointField::FLOAT32:
-      return 4;
-    case sensor_msgs::PointField::FLOAT64:
-      return 8;
-    default:
-      return 0;
-  }
-}
-
 bool hostIsBigEndian() {
   const std::uint16_t one = 1;
   return *reinterpret_cast<const std::uint8_t*>(&one) == 0;
 }
 
-std::string findXyz(const sensor_msgs::PointCloud2& msg, FieldRef ref[3]) {
-  static const char* names[3] = {"x", "y", "z"};
-  for (const auto& f : msg.fields)
-    for (int k = 0; k < 3; ++k)
-      if (f.name == names[k]) {
-        if (ref[k].found) return std::string("field ") + names[k] + " appears twice";
-        ref[k].found = true;
-        ref[k].offset = f.offset;
-        ref[k].datatype = f.datatype;
-        if (f.datatype != sensor_msgs::PointField::FLOAT32 && f.datatype != sensor_msgs::PointField::FLOAT64)
-          return std::string("field ") + names[k] + " is not FLOAT32 or FLOAT64 (datatype " +
-                 std::to_string(f.datatype) + ")";
-        if (f.count > 1) return std::string("field ") + names[k] + " has count " + std::to_string(f.count);
-        if (static_cast<std::uint64_t>(f.offset) + fieldSize(f.datatype) > msg.point_step)
-          return std::string("field ") + names[k] + " (offset " + std::to_string(f.offset) +
-                 ") lies outside point_step " + std::to_string(msg.point_step);
-      }
-  for (int k = 0; k < 3; ++k)
-    if (!ref[k].found) return std::string("no ") + names[k] + " field";
-  return "";
-}
-
 }  // namespace
 
-std::string checkCloud(const sensor_msgs::PointCloud2& msg) {
-  const std::uint64_t n = static_cast<std::uint64_t>(msg.width) * msg.height;
-  if (n == 0) return "empty cloud (width " + std::to_string(msg.width) + ", height " + std::to_string(msg.height) + ")";
-  if (n > kMaxPoints) return "too many points (" + std::to_string(n) + ")";
-  if (msg.point_step == 0) return "point_step is 0";
-  if (static_cast<bool>(msg.is_bigendian) != hostIsBigEndian()) return "byte order differs from this machine's";
-  FieldRef ref[3];
-  const std::string bad = findXyz(msg, ref);
-  if (!bad.empty()) return bad;
-  const std::uint64_t min_row = static_cast<std::uint64_t>(msg.width) * msg.point_step;
-  if (msg.row_step < min_row)
-    return "row_step " + std::to_string(msg.row_step) + " < width * point_step " + std::to_string(min_row);
-  const std::uint64_t size = static_cast<std::uint64_t>(msg.row_step) * msg.height;
-  if (msg.data.size() != size)
-    return "data size " + std::to_string(msg.data.size()) + " != row_step * height " + std::to_string(size);
-  return "";
-}
-
 bool toCloud(const sensor_msgs::PointCloud2& msg, Cloud& out, std::string& reason) {
-  reason = checkCloud(msg);
+  orchard_plumbing::XyzLayout layout;
+  reason = orchard_plumbing::checkCloud(msg, &layout);
   if (!reason.empty()) return false;
-  FieldRef ref[3];
-  findXyz(msg, ref);
+  const std::uint64_t n = static_cast<std::uint64_t>(msg.width) * msg.height;
+  if (n > kMaxPoints) {
+    reason = "too many points (" + std::to_string(n) + ")";
+    return false;
+  }
+  const orchard_plumbing::XyzField* ref = layout.field;
   out.header.frame_id = msg.header.frame_id;
   out.header.stamp = msg.header.stamp.toNSec() / 1000ULL;
   out.width = msg.width;
   out.height = msg.height;
   out.is_dense = false;
   out.points.resize(static_cast<std::size_t>(msg.width) * msg.height);
-  const bool f32 = ref[0].datatype == sensor_msgs::PointField::FLOAT32 &&
-                   ref[1].datatype == sensor_msgs::PointField::FLOAT32 &&
-                   ref[2].datatype == sensor_msgs::PointField::FLOAT32;
-  const bool packed = f32 && ref[1].offset == ref[0].offset + 4 && ref[2].offset == ref[0].offset + 8;
+  const bool packed = layout.packedFloat32();
   std::size_t valid = 0;
   const std::uint8_t* data = msg.data.data();
-  auto read = [&](const std::uint8_t* p, const FieldRef& f) -> float {
+  auto read = [&](const std::uint8_t* p, const orchard_plumbing::XyzField& f) -> float {
     if (f.datatype == sensor_msgs::PointField::FLOAT32) {
       float v;
       std::memcpy(&v, p + f.offset, 4);
@@ -137,46 +76,16 @@ bool toCloud(const sensor_msgs::PointCloud2& msg, Cloud& out, std::string& reaso
 
 bool depthToCloud(const sensor_msgs::Image& depth, const sensor_msgs::CameraInfo& info, double depth_scale,
                   double min_depth, double max_depth, Cloud& out, std::string& reason) {
-  namespace enc = sensor_msgs::image_encodings;
+  reason = orchard_plumbing::checkDepthImage(depth);
+  if (!reason.empty()) return false;
   const std::uint64_t n = static_cast<std::uint64_t>(depth.width) * depth.height;
-  if (n == 0) {
-    reason = "empty depth image";
-    return false;
-  }
   if (n > kMaxPoints) {
     reason = "depth image too large";
     return false;
   }
-  const bool u16 = depth.encoding == enc::TYPE_16UC1 || depth.encoding == enc::MONO16;
-  const bool f32 = depth.encoding == enc::TYPE_32FC1;
-  if (!u16 && !f32) {
-    reason = "depth encoding '" + depth.encoding + "' is not 16UC1, mono16 or 32FC1";
-    return false;
-  }
-  if (static_cast<bool>(depth.is_bigendian) != hostIsBigEndian()) {
-    reason = "depth byte order differs from this machine's";
-    return false;
-  }
-  const std::size_t bpp = u16 ? 2 : 4;
-  if (static_cast<std::uint64_t>(depth.step) < depth.width * bpp) {
-    reason = "depth step " + std::to_string(depth.step) + " < width * " + std::to_string(bpp);
-    return false;
-  }
-  if (depth.data.size() < static_cast<std::uint64_t>(depth.step) * depth.height) {
-    reason = "depth data size " + std::to_string(depth.data.size()) + " < step * height";
-    return false;
-  }
-  if (info.width != depth.width || info.height != depth.height) {
-    reason = "camera_info is " + std::to_string(info.width) + "x" + std::to_string(info.height) + ", image " +
-             std::to_string(depth.width) + "x" + std::to_string(depth.height);
-    return false;
-  }
-  const double fx = info.K[0], fy = info.K[4], cx = info.K[2], cy = info.K[5];
-  if (!(fx > 0.0) || !(fy > 0.0) || !std::isfinite(fx) || !std::isfinite(fy) || !std::isfinite(cx) ||
-      !std::isfinite(cy)) {
-    reason = "camera_info K has no valid focal length";
-    return false;
-  }
+  image_geometry::PinholeCameraModel camera;
+  reason = orchard_plumbing::cameraModelFor(depth, info, &camera);
+  if (!reason.empty()) return false;
   if (!(depth_scale > 0.0)) {
     reason = "depth_scale must be > 0";
     return false;
@@ -187,33 +96,23 @@ bool depthToCloud(const sensor_msgs::Image& depth, const sensor_msgs::CameraInfo
   out.height = depth.height;
   out.points.resize(static_cast<std::size_t>(n));
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  std::vector<float> xr(depth.width);
-  for (std::uint32_t c = 0; c < depth.width; ++c) xr[c] = static_cast<float>((c - cx) / fx);
-  std::size_t valid = 0;
-  for (std::uint32_t r = 0; r < depth.height; ++r) {
-    const float yr = static_cast<float>((r - cy) / fy);
-    const std::uint8_t* row = depth.data.data() + static_cast<std::size_t>(r) * depth.step;
-    Point* dst = &out.points[static_cast<std::size_t>(r) * depth.width];
-    for (std::uint32_t c = 0; c < depth.width; ++c) {
-      float z;
-      if (u16) {
-        std::uint16_t v;
-        std::memcpy(&v, row + 2 * c, 2);
-        z = static_cast<float>(v * depth_scale);
-      } else {
-        std::memcpy(&z, row + 4 * c, 4);
-      }
-      if (!(z > 0.0f) || !std::isfinite(z) || z < min_depth || z > max_depth) {
-        dst[c].x = dst[c].y = dst[c].z = nan;
-      } else {
-        dst[c].x = xr[c] * z;
-        dst[c].y = yr * z;
-        dst[c].z = z;
-        ++valid;
-      }
-      dst[c].data[3] = 1.0f;
-    }
-  }
+  orchard_plumbing::DepthWindow window;
+  window.scale = depth_scale;
+  window.min = min_depth;
+  window.max = max_depth;
+  Point* dst = out.points.data();
+  const std::size_t valid = orchard_plumbing::depthToPoints(
+      depth, camera, window,
+      [dst](std::size_t i, float x, float y, float z) {
+        dst[i].x = x;
+        dst[i].y = y;
+        dst[i].z = z;
+        dst[i].data[3] = 1.0f;
+      },
+      [dst, nan](std::size_t i) {
+        dst[i].x = dst[i].y = dst[i].z = nan;
+        dst[i].data[3] = 1.0f;
+      });
   if (valid == 0) {
     reason = "no valid depth";
     return false;

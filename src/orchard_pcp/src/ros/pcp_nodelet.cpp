@@ -4,6 +4,7 @@
 // pcl cloud (conversions.h), Pipeline::process, results -> messages. Never crashes on input:
 // a malformed message is dropped with a throttled error and counted.
 #include <nodelet/nodelet.h>
+#include <orchard_plumbing/rotation.h>
 #include <pluginlib/class_list_macros.hpp>
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
@@ -177,8 +178,17 @@ bool PcpNodelet::lookup(const std_msgs::Header& header, Eigen::Isometry3d& T) {
     return false;
   }
   const auto& t = ts.transform.translation;
-  const auto& q = ts.transform.rotation;
-  T = Eigen::Translation3d(t.x, t.y, t.z) * Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized();
+  tf2::Matrix3x3 R;
+  std::string why;
+  if (!orchard_plumbing::rotationMatrix(ts.transform.rotation, &R, &why)) {
+    NODELET_WARN_THROTTLE(5.0, "[pcp::lookup] transform %s <- %s refused: %s", opt_.map_frame.c_str(),
+                          header.frame_id.c_str(), why.c_str());
+    return false;
+  }
+  T = Eigen::Isometry3d::Identity();
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) T.linear()(i, j) = R[i][j];
+  T.translation() = Eigen::Vector3d(t.x, t.y, t.z);
   return true;
 }
 

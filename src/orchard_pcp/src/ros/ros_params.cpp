@@ -3,17 +3,16 @@
 #include <XmlRpcValue.h>
 
 #include <cmath>
-#include <set>
+#include <map>
 #include <sstream>
+
+#include <orchard_plumbing/params.h>
 
 namespace orchard_pcp {
 
-const char* const NodeOptions::kKeys[] = {"input",      "map_frame",   "publish_map_detections", "gravity_from_tf",
-                                          "tf_timeout", "queue_size",  "depth_scale",            "depth_min",
-                                          "depth_max",  "marker_lifetime", "debug_clouds",       nullptr};
-
 namespace {
 
+// The pipeline's table (parameterTable) reads text: a ROS value as the text YAML would give.
 std::string asText(const std::string& name, XmlRpc::XmlRpcValue& v) {
   std::ostringstream os;
   os.precision(12);
@@ -40,31 +39,18 @@ void range(const std::string& name, double v, double lo, double hi, bool lo_open
   }
 }
 
-template <typename T>
-void get(const ros::NodeHandle& pnh, const std::string& name, T& value) {
-  XmlRpc::XmlRpcValue v;
-  if (!pnh.getParam(name, v)) return;
-  if (std::is_same<T, bool>::value) {
-    if (v.getType() != XmlRpc::XmlRpcValue::TypeBoolean) throw ConfigError(name, "must be true or false");
-    value = static_cast<bool>(v);
-  } else if (std::is_same<T, int>::value) {
-    if (v.getType() != XmlRpc::XmlRpcValue::TypeInt) throw ConfigError(name, "must be an integer");
-    value = static_cast<int>(v);
-  } else if (std::is_floating_point<T>::value) {
-    if (v.getType() == XmlRpc::XmlRpcValue::TypeInt)
-      value = static_cast<int>(v);
-    else if (v.getType() == XmlRpc::XmlRpcValue::TypeDouble)
-      value = static_cast<double>(v);
-    else
-      throw ConfigError(name, "must be a number");
-  }
-}
-
-void getString(const ros::NodeHandle& pnh, const std::string& name, std::string& value) {
-  XmlRpc::XmlRpcValue v;
-  if (!pnh.getParam(name, v)) return;
-  if (v.getType() != XmlRpc::XmlRpcValue::TypeString) throw ConfigError(name, "must be a string");
-  value = static_cast<std::string>(v);
+void readOptions(const orchard_plumbing::ParamReader& in, NodeOptions& o) {
+  in.read("input", &o.input);
+  in.read("map_frame", &o.map_frame);
+  in.read("publish_map_detections", &o.publish_map_detections);
+  in.read("gravity_from_tf", &o.gravity_from_tf);
+  in.read("tf_timeout", &o.tf_timeout);
+  in.read("queue_size", &o.queue_size);
+  in.read("depth_scale", &o.depth_scale);
+  in.read("depth_min", &o.depth_min);
+  in.read("depth_max", &o.depth_max);
+  in.read("marker_lifetime", &o.marker_lifetime);
+  in.read("debug_clouds", &o.debug_clouds);
 }
 
 }  // namespace
@@ -81,40 +67,26 @@ void validate(const NodeOptions& o) {
 }
 
 void readParameters(const ros::NodeHandle& pnh, Config& config, NodeOptions& options) {
-  // Unknown keys first: a typo must not silently leave a default in place.
-  std::set<std::string> known;
-  for (const auto& p : parameterTable()) known.insert(p.name);
-  for (int i = 0; NodeOptions::kKeys[i]; ++i) known.insert(NodeOptions::kKeys[i]);
-  std::vector<std::string> names;
-  ros::NodeHandle(pnh).getParamNames(names);
-  const std::string prefix = pnh.getNamespace() + "/";
-  for (const auto& full : names) {
-    if (full.compare(0, prefix.size(), prefix) != 0) continue;
-    const std::string key = full.substr(prefix.size());
-    if (!known.count(key)) throw ConfigError(key, "unknown parameter");
+  try {
+    const orchard_plumbing::ParamReader in(pnh);
+    // Unknown keys first: a typo must not silently leave a default in place.
+    for (const auto& p : parameterTable()) in.allow(p.name);
+    NodeOptions o = options;
+    readOptions(in, o);
+    in.refuseUnknown();
+    std::map<std::string, std::string> values;
+    for (const auto& p : parameterTable()) {
+      XmlRpc::XmlRpcValue v;
+      if (in.readRaw(p.name, &v)) values[p.name] = asText(p.name, v);
+    }
+    Config c = config;
+    applyParams(c, values);
+    validate(o);
+    config = c;
+    options = o;
+  } catch (const orchard_plumbing::ParamError& e) {
+    throw ConfigError(e.key(), e.message());
   }
-  std::map<std::string, std::string> values;
-  for (const auto& p : parameterTable()) {
-    XmlRpc::XmlRpcValue v;
-    if (pnh.getParam(p.name, v)) values[p.name] = asText(p.name, v);
-  }
-  Config c = config;
-  applyParams(c, values);
-  NodeOptions o = options;
-  getString(pnh, "input", o.input);
-  getString(pnh, "map_frame", o.map_frame);
-  get(pnh, "publish_map_detections", o.publish_map_detections);
-  get(pnh, "gravity_from_tf", o.gravity_from_tf);
-  get(pnh, "tf_timeout", o.tf_timeout);
-  get(pnh, "queue_size", o.queue_size);
-  get(pnh, "depth_scale", o.depth_scale);
-  get(pnh, "depth_min", o.depth_min);
-  get(pnh, "depth_max", o.depth_max);
-  get(pnh, "marker_lifetime", o.marker_lifetime);
-  get(pnh, "debug_clouds", o.debug_clouds);
-  validate(o);
-  config = c;
-  options = o;
 }
 
 }  // namespace orchard_pcp

@@ -87,7 +87,7 @@ TEST(ToCloud, MalformedCloudsAreRefusedWithTheReason) {
   auto m = makeCloud(4, 3);
   m.fields.erase(m.fields.begin() + 2);  // no z
   EXPECT_TRUE(refused(m));
-  EXPECT_NE(why.find("no z"), std::string::npos) << why;
+  EXPECT_NE(why.find("'z' is missing"), std::string::npos) << why;
   m = makeCloud(4, 3);
   m.row_step = 10;
   EXPECT_TRUE(refused(m));

@@ -21,17 +21,13 @@ namespace conversions {
 // Largest cloud accepted (points): far beyond any RGB-D camera, small enough to refuse garbage.
 constexpr std::uint64_t kMaxPoints = 50000000ULL;
 
-// Why `msg` cannot be converted ("" when it can): empty, missing or mistyped x/y/z, a field
-// outside point_step, row_step < width * point_step, data size != row_step * height, big-endian.
-std::string checkCloud(const sensor_msgs::PointCloud2& msg);
-
-// Validates (checkCloud) and copies x, y, z (float32 or float64 fields) into `out`, keeping
+// Validates (orchard_plumbing::checkCloud, and at most kMaxPoints) and copies x, y, z (float32 or float64 fields) into `out`, keeping
 // width x height (organized clouds stay organized). A cloud without a single finite point is
 // refused too ("no valid point"). Returns false and the reason.
 bool toCloud(const sensor_msgs::PointCloud2& msg, Cloud& out, std::string& reason);
 
 // Depth image (16UC1 / mono16 in `depth_scale` m per unit, realsense-ros: 0.001; or 32FC1 in m)
-// and its camera_info -> organized cloud in the image's optical frame (NaN where depth is 0, NaN,
+// and its camera_info (K through image_geometry's PinholeCameraModel) -> organized cloud in the image's optical frame (NaN where depth is 0, NaN,
 // or outside [min_depth, max_depth]). Returns false and the reason.
 bool depthToCloud(const sensor_msgs::Image& depth, const sensor_msgs::CameraInfo& info, double depth_scale,
                   double min_depth, double max_depth, Cloud& out, std::string& reason);

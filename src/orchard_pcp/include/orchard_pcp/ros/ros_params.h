@@ -1,6 +1,7 @@
 // Reads orchard_pcp::Config from ROS parameters (every key of config/pcp.yaml under the node's
-// private namespace, the struct's own values as defaults) and the nodelet's own options.
-// Unknown keys and out-of-range values are refused with ConfigError naming them.
+// private namespace, the struct's own values as defaults) and the nodelet's own options, with
+// orchard_plumbing's ParamReader. Unknown keys, wrong types and out-of-range values are refused
+// with ConfigError naming them.
 #pragma once
 
 #include <ros/node_handle.h>
@@ -24,8 +25,6 @@ struct NodeOptions {
   double depth_max = 10.0;            // m, depth image: farther is invalid
   double marker_lifetime = 1.0;       // s
   bool debug_clouds = false;          // publish every debug cloud even without subscribers
-
-  static const char* const kKeys[];   // names above, for the unknown-key check
 };
 
 void validate(const NodeOptions& options);
