@@ -20,6 +20,7 @@
 #include <vector>
 
 #include <sensor_msgs/point_cloud2_iterator.h>
+#include <orchard_plumbing/cloud_check.h>
 
 #include "orchard_mapping/cloud_conversion.h"
 #include "orchard_mapping/map_queries.h"
@@ -288,7 +289,7 @@ int main(int argc, char** argv)
           const double ca = cpuSeconds();
           const float* data = nullptr;
           std::size_t stride = 0;
-          if (!checkCloud(f.msg).empty() || !denseFloatXYZ(f.msg, &data, &stride))
+          if (!orchard_plumbing::checkCloud(f.msg).empty() || !denseFloatXYZ(f.msg, &data, &stride))
           {
             std::fprintf(stderr, "bench_insertion: bad cloud\n");
             return 1;

@@ -1,6 +1,6 @@
-// sensor_msgs/PointCloud2 -> points in the map frame, with the validity checks of the message.
-// Written once here for every node of the package (STYLE.md: point cloud plumbing once); no
-// master needed, so the gtests exercise it directly.
+// sensor_msgs/PointCloud2 -> points in the map frame, after orchard_plumbing's check of the
+// message. Written once here for every node of the package; no master needed, so the gtests
+// exercise it directly.
 #pragma once
 
 #include <cstddef>
@@ -28,16 +28,14 @@ struct CloudStats
   std::size_t kept = 0;
 };
 
-/// "" when the message can be read: non-empty, x/y/z FLOAT32 or FLOAT64 fields inside point_step,
-/// row_step >= width * point_step, data size >= row_step * height, little-endian. Else the reason.
-std::string checkCloud(const sensor_msgs::PointCloud2& cloud);
-
 /// True when x, y, z are consecutive FLOAT32 fields and the rows have no padding, so the data can
-/// be read in place as floats: *xyz = first x, *stride = point_step / 4 (call checkCloud first).
+/// be read in place as floats: *xyz = first x, *stride = point_step / 4 (call
+/// orchard_plumbing::checkCloud first).
 bool denseFloatXYZ(const sensor_msgs::PointCloud2& cloud, const float** xyz, std::size_t* stride);
 
 /// Transforms the finite points inside the z filter into *xyz (3 floats per point, cleared
-/// first). Returns "" or the reason the cloud is unusable (checkCloud's, or no finite point).
+/// first). Returns "" or the reason the cloud is unusable (orchard_plumbing::checkCloud's, or no
+/// finite point).
 std::string cloudToMap(const sensor_msgs::PointCloud2& cloud, const RigidTransform& T_map_sensor,
                        const CloudFilter& filter, std::vector<float>* xyz, CloudStats* stats);
 

@@ -54,6 +54,8 @@ struct OctomapServerConfig
   std::string validate() const;
 };
 
+/// Reads every key of config/octomap_server.yaml under `private_nh` (absent: the struct's value);
+/// throws orchard_plumbing::ParamError on a wrong type or an unknown key.
 OctomapServerConfig readOctomapServerConfig(const ros::NodeHandle& private_nh);
 
 class OctomapServer

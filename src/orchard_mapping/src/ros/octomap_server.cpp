@@ -11,8 +11,11 @@
 #include <sensor_msgs/point_cloud2_iterator.h>
 #include <tf2/exceptions.h>
 #include <tf2/LinearMath/Matrix3x3.h>
-#include <tf2/LinearMath/Quaternion.h>
 #include <visualization_msgs/MarkerArray.h>
+
+#include <orchard_plumbing/cloud_check.h>
+#include <orchard_plumbing/params.h>
+#include <orchard_plumbing/rotation.h>
 
 #include "orchard_mapping/cloud_conversion.h"
 
@@ -71,33 +74,52 @@ std::string OctomapServerConfig::validate() const
   return "";
 }
 
-OctomapServerConfig readOctomapServerConfig(const ros::NodeHandle& p)
+OctomapServerConfig readOctomapServerConfig(const ros::NodeHandle& private_nh)
 {
   OctomapServerConfig c;
-  p.param("frame_id", c.frame_id, c.frame_id);
-  p.param("resolution", c.resolution, c.resolution);
-  p.param("sensor_model/max_range", c.max_range, c.max_range);
-  p.param("sensor_model/hit", c.prob_hit, c.prob_hit);
-  p.param("sensor_model/miss", c.prob_miss, c.prob_miss);
-  p.param("sensor_model/min", c.thres_min, c.thres_min);
-  p.param("sensor_model/max", c.thres_max, c.thres_max);
-  p.param("pointcloud_min_z", c.pointcloud_min_z, c.pointcloud_min_z);
-  p.param("pointcloud_max_z", c.pointcloud_max_z, c.pointcloud_max_z);
-  p.param("occupancy_min_z", c.occupancy_min_z, c.occupancy_min_z);
-  p.param("occupancy_max_z", c.occupancy_max_z, c.occupancy_max_z);
-  p.param("filter_speckles", c.filter_speckles, c.filter_speckles);
-  p.param("latch", c.latch, c.latch);
-  p.param("centers_at_resolution", c.centers_at_resolution, c.centers_at_resolution);
-  p.param("color_factor", c.color_factor, c.color_factor);
-  p.param("publish_period", c.publish_period, c.publish_period);
-  p.param("tf_timeout", c.tf_timeout, c.tf_timeout);
-  p.param("queue_size", c.queue_size, c.queue_size);
-  p.param("map_file", c.map_file, c.map_file);
+  const orchard_plumbing::ParamReader in(private_nh);
+  in.read("frame_id", &c.frame_id);
+  in.read("resolution", &c.resolution);
+  const orchard_plumbing::ParamReader sensor = in.scope("sensor_model");
+  sensor.read("max_range", &c.max_range);
+  sensor.read("hit", &c.prob_hit);
+  sensor.read("miss", &c.prob_miss);
+  sensor.read("min", &c.thres_min);
+  sensor.read("max", &c.thres_max);
+  in.read("pointcloud_min_z", &c.pointcloud_min_z);
+  in.read("pointcloud_max_z", &c.pointcloud_max_z);
+  in.read("occupancy_min_z", &c.occupancy_min_z);
+  in.read("occupancy_max_z", &c.occupancy_max_z);
+  in.read("filter_speckles", &c.filter_speckles);
+  in.read("latch", &c.latch);
+  in.read("centers_at_resolution", &c.centers_at_resolution);
+  in.read("color_factor", &c.color_factor);
+  in.read("publish_period", &c.publish_period);
+  in.read("tf_timeout", &c.tf_timeout);
+  in.read("queue_size", &c.queue_size);
+  in.read("map_file", &c.map_file);
+  in.refuseUnknown();
   return c;
 }
 
+namespace
+{
+OctomapServerConfig readConfigOrExit(const ros::NodeHandle& private_nh)
+{
+  try
+  {
+    return readOctomapServerConfig(private_nh);
+  }
+  catch (const orchard_plumbing::ParamError& e)
+  {
+    ROS_FATAL("[orchard_mapping::OctomapServer] bad parameter %s/%s", private_nh.getNamespace().c_str(), e.what());
+    throw std::invalid_argument(e.what());
+  }
+}
+}  // namespace
+
 OctomapServer::OctomapServer(ros::NodeHandle nh, ros::NodeHandle private_nh)
-  : nh_(nh), pnh_(private_nh), config_(readOctomapServerConfig(private_nh)), tf_listener_(tf_buffer_)
+  : nh_(nh), pnh_(private_nh), config_(readConfigOrExit(private_nh)), tf_listener_(tf_buffer_)
 {
   const std::string error = config_.validate();
   if (!error.empty())
@@ -226,8 +248,16 @@ void OctomapServer::cloudCallback(const sensor_msgs::PointCloud2::ConstPtr& clou
   }
 
   RigidTransform T_map_sensor;
-  const auto& q = T.transform.rotation;
-  tf2::Matrix3x3 R(tf2::Quaternion(q.x, q.y, q.z, q.w));
+  tf2::Matrix3x3 R;
+  std::string bad_rotation;
+  if (!orchard_plumbing::rotationMatrix(T.transform.rotation, &R, &bad_rotation))
+  {
+    ++counters_.clouds_dropped_tf;
+    ROS_WARN_THROTTLE(5.0, "[orchard_mapping::OctomapServer::cloudCallback] cloud dropped, transform %s <- %s: %s "
+                           "(%zu dropped so far)", config_.frame_id.c_str(), cloud->header.frame_id.c_str(),
+                      bad_rotation.c_str(), counters_.clouds_dropped_tf);
+    return;
+  }
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
       T_map_sensor.r[3 * i + j] = static_cast<float>(R[i][j]);
@@ -235,7 +265,7 @@ void OctomapServer::cloudCallback(const sensor_msgs::PointCloud2::ConstPtr& clou
   T_map_sensor.t[1] = static_cast<float>(T.transform.translation.y);
   T_map_sensor.t[2] = static_cast<float>(T.transform.translation.z);
 
-  std::string why = checkCloud(*cloud);
+  std::string why = orchard_plumbing::checkCloud(*cloud);
   std::size_t kept = 0;
   if (why.empty())
   {

@@ -3,12 +3,13 @@
 
 #include <ros/ros.h>
 
-#include "orchard_mapping/node_help.h"
+#include <orchard_plumbing/node_help.h>
+
 #include "orchard_mapping/octomap_server.h"
 
 int main(int argc, char** argv)
 {
-  if (orchard_mapping::printHelp(argc, argv, "octomap_server_node",
+  if (orchard_plumbing::printHelp(argc, argv, "octomap_server_node",
                                  "OctoMap occupancy mapping of cloud_in (sensor_msgs/PointCloud2) in the style of\n"
                                  "octomap_server: octomap_binary, octomap_point_cloud_centers, ~save_map, ~reset.\n"
                                  "Parameters: config/octomap_server.yaml and the orchard_mapping README; usually\n"

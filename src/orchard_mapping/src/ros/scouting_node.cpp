@@ -8,9 +8,11 @@
 #include <geometry_msgs/Pose.h>
 #include <orchard_msgs/GetScoutingWaypoints.h>
 #include <ros/ros.h>
-#include <tf2/LinearMath/Quaternion.h>
 
-#include "orchard_mapping/node_help.h"
+#include <orchard_plumbing/node_help.h>
+#include <orchard_plumbing/params.h>
+#include <orchard_plumbing/rotation.h>
+
 #include "orchard_mapping/scouting.h"
 
 namespace orchard_mapping
@@ -20,11 +22,13 @@ class ScoutingNode
 public:
   ScoutingNode(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh)
   {
-    pnh_.param("frame_id", frame_id_, frame_id_);
     double yaw_deg = 0.0;
-    pnh_.param("field_origin_x", pose_.x, pose_.x);
-    pnh_.param("field_origin_y", pose_.y, pose_.y);
-    pnh_.param("field_yaw", yaw_deg, yaw_deg);
+    const orchard_plumbing::ParamReader in(pnh_);
+    in.read("frame_id", &frame_id_);
+    in.read("field_origin_x", &pose_.x);
+    in.read("field_origin_y", &pose_.y);
+    in.read("field_yaw", &yaw_deg, -360.0, 360.0);
+    in.refuseUnknown();
     pose_.yaw = yaw_deg * M_PI / 180.0;
     service_ = pnh_.advertiseService("get_scouting_waypoints", &ScoutingNode::serve, this);
     ROS_INFO("[orchard_mapping::ScoutingNode] field frame at (%.3f, %.3f) m, yaw %.2f deg in '%s'", pose_.x,
@@ -63,12 +67,8 @@ private:
       p.position.x = w.x;
       p.position.y = w.y;
       p.position.z = w.z;
-      tf2::Quaternion q;
-      q.setRPY(0.0, 0.0, w.yaw);  // the drone's yaw; the camera pitch is the request's gimbal_angle
-      p.orientation.x = q.x();
-      p.orientation.y = q.y();
-      p.orientation.z = q.z();
-      p.orientation.w = q.w();
+      // The drone's yaw; the camera pitch is the request's gimbal_angle.
+      p.orientation = orchard_plumbing::quaternionFromYaw(w.yaw);
       res.waypoints.poses.push_back(p);
     }
     char text[256];
@@ -88,13 +88,22 @@ private:
 
 int main(int argc, char** argv)
 {
-  if (orchard_mapping::printHelp(argc, argv, "scouting_node",
+  if (orchard_plumbing::printHelp(argc, argv, "scouting_node",
                                  "The paper's eq. 1 scouting waypoints as a service: ~get_scouting_waypoints\n"
                                  "(orchard_msgs/GetScoutingWaypoints, boustrophedon over the M x N field).\n"
                                  "Parameters: config/scouting.yaml."))
     return 0;
   ros::init(argc, argv, "scouting");
-  orchard_mapping::ScoutingNode node(ros::NodeHandle(), ros::NodeHandle("~"));
-  ros::spin();
+  try
+  {
+    orchard_mapping::ScoutingNode node(ros::NodeHandle(), ros::NodeHandle("~"));
+    ros::spin();
+  }
+  catch (const orchard_plumbing::ParamError& e)
+  {
+    ROS_FATAL("[orchard_mapping::ScoutingNode] bad parameter %s/%s", ros::NodeHandle("~").getNamespace().c_str(),
+              e.what());
+    return 1;
+  }
   return 0;
 }

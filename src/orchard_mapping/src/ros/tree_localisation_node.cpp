@@ -9,6 +9,7 @@
 // Parameters are re-read at every localisation, so a caller may change them between calls.
 #include <cmath>
 #include <mutex>
+#include <set>
 #include <sstream>
 
 #include <geometry_msgs/PoseArray.h>
@@ -16,11 +17,13 @@
 #include <orchard_msgs/TreeArray.h>
 #include <ros/ros.h>
 #include <sensor_msgs/PointCloud2.h>
-#include <tf2/LinearMath/Quaternion.h>
 #include <visualization_msgs/MarkerArray.h>
 
+#include <orchard_plumbing/node_help.h>
+#include <orchard_plumbing/params.h>
+#include <orchard_plumbing/rotation.h>
+
 #include "orchard_mapping/cloud_conversion.h"
-#include "orchard_mapping/node_help.h"
 #include "orchard_mapping/ros_params.h"
 #include "orchard_mapping/tree_localisation.h"
 
@@ -31,13 +34,25 @@ class TreeLocalisationNode
 public:
   TreeLocalisationNode(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh)
   {
-    pnh_.param("frame_id", frame_id_, frame_id_);
-    pnh_.param("resolution", resolution_, resolution_);
-    pnh_.param("update_period", update_period_, update_period_);
-    const std::string error = readConfigs();
+    std::string error;
+    try
+    {
+      const orchard_plumbing::ParamReader in(pnh_);
+      in.read("frame_id", &frame_id_);
+      in.read("resolution", &resolution_, 0.001, 10.0);
+      in.read("update_period", &update_period_, 0.0);
+      startup_keys_ = in.knownKeys();
+    }
+    catch (const orchard_plumbing::ParamError& e)
+    {
+      error = e.what();
+    }
+    if (error.empty())
+      error = readConfigs();
     if (!error.empty())
     {
-      ROS_FATAL("[orchard_mapping::TreeLocalisationNode] bad parameter: %s", error.c_str());
+      ROS_FATAL("[orchard_mapping::TreeLocalisationNode] bad parameter %s/%s", pnh_.getNamespace().c_str(),
+                error.c_str());
       throw std::invalid_argument(error);
     }
     trees_pub_ = nh_.advertise<orchard_msgs::TreeArray>("trees/map", 1, true);
@@ -55,12 +70,24 @@ public:
   }
 
 private:
+  // Every key but the startup ones, re-read at each localisation; an unknown key is refused.
   std::string readConfigs()
   {
-    loc_config_ = readLocalisationConfig(pnh_);
-    collection_config_ = readCollectionConfig(ros::NodeHandle(pnh_, "collection"));
+    try
+    {
+      const orchard_plumbing::ParamReader in(pnh_);
+      for (const std::string& key : startup_keys_)
+        in.allow(key);
+      loc_config_ = readLocalisationConfig(in);
+      collection_config_ = readCollectionConfig(in.scope("collection"));
+      lane_config_ = readLanePassConfig(in.scope("lane_pass"));
+      in.refuseUnknown();
+    }
+    catch (const orchard_plumbing::ParamError& e)
+    {
+      return e.what();
+    }
     collection_config_.ground_z = loc_config_.ground_z;
-    lane_config_ = readLanePassConfig(ros::NodeHandle(pnh_, "lane_pass"));
     lane_config_.ground_z = loc_config_.ground_z;
     std::string e = loc_config_.validate();
     if (e.empty())
@@ -197,12 +224,7 @@ private:
     pose.position.x = p.x;
     pose.position.y = p.y;
     pose.position.z = p.z;
-    tf2::Quaternion q;
-    q.setRPY(0.0, 0.0, p.yaw);
-    pose.orientation.x = q.x();
-    pose.orientation.y = q.y();
-    pose.orientation.z = q.z();
-    pose.orientation.w = q.w();
+    pose.orientation = orchard_plumbing::quaternionFromYaw(p.yaw);
     return pose;
   }
 
@@ -265,6 +287,7 @@ private:
   }
 
   ros::NodeHandle nh_, pnh_;
+  std::set<std::string> startup_keys_;  // read once, in the constructor
   std::string frame_id_ = "map";
   double resolution_ = 0.05;
   double update_period_ = 0.0;
@@ -284,7 +307,7 @@ private:
 
 int main(int argc, char** argv)
 {
-  if (orchard_mapping::printHelp(argc, argv, "tree_localisation_node",
+  if (orchard_plumbing::printHelp(argc, argv, "tree_localisation_node",
                                  "Trees, rows and data-collection waypoints from the OctoMap (the paper's sec.\n"
                                  "4.3): service ~localise_trees, topics /trees/map, trees/lane_waypoints.\n"
                                  "Parameters: config/tree_localisation.yaml."))
