@@ -9,7 +9,7 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra)
 
 # One dependency list for find_package and catkin_package (octomap_server's CMakeLists.txt).
-set(PACKAGE_DEPENDENCIES geometry_msgs nav_msgs orchard_msgs roscpp)
+set(PACKAGE_DEPENDENCIES geometry_msgs nav_msgs orchard_msgs orchard_plumbing roscpp tf2)
 find_package(catkin REQUIRED COMPONENTS ${PACKAGE_DEPENDENCIES})
 find_package(octomap REQUIRED)
 find_package(ompl REQUIRED)

@@ -14,7 +14,9 @@
   <depend>geometry_msgs</depend>
   <depend>nav_msgs</depend>
   <depend>orchard_msgs</depend>
+  <depend>orchard_plumbing</depend>
   <depend>roscpp</depend>
+  <depend>tf2</depend>
   <depend>octomap</depend>
   <depend>ompl</depend>
 

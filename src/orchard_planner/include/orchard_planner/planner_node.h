@@ -18,7 +18,8 @@ namespace orchard_planner
 {
 /// The core's path as a nav_msgs/Path in `frame_id` (orientation = yaw about z).
 nav_msgs::Path toPathMsg(const std::vector<Pose>& path, const std::string& frame_id, const ros::Time& stamp);
-/// Position and yaw of a pose message (yaw of the orientation's heading; identity for a zero quaternion).
+/// Position and yaw of a pose message (the orientation's heading through tf2; an all-zero, unset
+/// orientation means yaw 0). Throws std::invalid_argument for a non-finite or near-zero quaternion.
 Pose fromPoseMsg(const geometry_msgs::Pose& pose);
 
 class PlannerNode

@@ -3,6 +3,9 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <orchard_plumbing/params.h>
+#include <orchard_plumbing/rotation.h>
+
 #include "orchard_planner/map_io.h"
 #include "orchard_planner/ros_params.h"
 
@@ -21,8 +24,7 @@ nav_msgs::Path toPathMsg(const std::vector<Pose>& path, const std::string& frame
     ps.pose.position.x = p.x;
     ps.pose.position.y = p.y;
     ps.pose.position.z = p.z;
-    ps.pose.orientation.z = std::sin(0.5 * p.yaw);
-    ps.pose.orientation.w = std::cos(0.5 * p.yaw);
+    ps.pose.orientation = orchard_plumbing::quaternionFromYaw(p.yaw);
     msg.poses.push_back(ps);
   }
   return msg;
@@ -35,13 +37,35 @@ Pose fromPoseMsg(const geometry_msgs::Pose& pose)
   p.x = pose.position.x;
   p.y = pose.position.y;
   p.z = pose.position.z;
-  p.yaw = std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
+  p.yaw = 0.0;
+  if (orchard_plumbing::isZeroQuaternion(q))
+    return p;  // an unset orientation: heading 0
+  std::string why;
+  if (!orchard_plumbing::yawOf(q, &p.yaw, &why))
+    throw std::invalid_argument("orientation: " + why);
   return p;
 }
 
 PlannerNode::PlannerNode(ros::NodeHandle nh, ros::NodeHandle private_nh) : nh_(nh), pnh_(private_nh)
 {
-  const PlannerConfig config = readPlannerConfig(pnh_);
+  PlannerConfig config;
+  std::string map_file;
+  frame_id_ = "map";
+  min_rebuild_interval_ = 0.0;
+  try
+  {
+    const orchard_plumbing::ParamReader in(pnh_);
+    config = readPlannerConfig(in);
+    in.read("frame_id", &frame_id_);
+    in.read("min_rebuild_interval", &min_rebuild_interval_, 0.0);
+    in.read("map_file", &map_file);
+    in.refuseUnknown();
+  }
+  catch (const orchard_plumbing::ParamError& e)
+  {
+    ROS_FATAL("[orchard_planner::PlannerNode] invalid parameter %s/%s", pnh_.getNamespace().c_str(), e.what());
+    throw std::runtime_error(e.what());
+  }
   const std::string error = config.validate();
   if (!error.empty())
   {
@@ -49,15 +73,6 @@ PlannerNode::PlannerNode(ros::NodeHandle nh, ros::NodeHandle private_nh) : nh_(n
     throw std::runtime_error(error);
   }
   planner_.reset(new Planner(config));
-  pnh_.param<std::string>("frame_id", frame_id_, "map");
-  pnh_.param("min_rebuild_interval", min_rebuild_interval_, 0.0);
-  if (!std::isfinite(min_rebuild_interval_) || min_rebuild_interval_ < 0.0)
-  {
-    ROS_FATAL("[orchard_planner::PlannerNode] min_rebuild_interval = %g: must be >= 0 s", min_rebuild_interval_);
-    throw std::runtime_error("invalid min_rebuild_interval");
-  }
-  std::string map_file;
-  pnh_.param<std::string>("map_file", map_file, "");
   if (!map_file.empty())
   {
     std::string why;
@@ -194,6 +209,18 @@ bool PlannerNode::planPath(orchard_msgs::PlanPath::Request& req, orchard_msgs::P
       ROS_WARN("[orchard_planner::PlannerNode::planPath] %s", res.message.c_str());
       return true;
     }
+  Pose start, goal;
+  try
+  {
+    start = fromPoseMsg(req.start.pose);
+    goal = fromPoseMsg(req.goal.pose);
+  }
+  catch (const std::invalid_argument& e)
+  {
+    res.message = std::string("INVALID_REQUEST: start or goal ") + e.what();
+    ROS_WARN("[orchard_planner::PlannerNode::planPath] %s", res.message.c_str());
+    return true;
+  }
   std::string why;
   if (!updateMap(&why))
   {
@@ -204,7 +231,7 @@ bool PlannerNode::planPath(orchard_msgs::PlanPath::Request& req, orchard_msgs::P
   PlanOptions options;
   options.planner = req.planner;
   options.time_limit = req.time_limit;
-  const PlanResult result = planner_->plan(fromPoseMsg(req.start.pose), fromPoseMsg(req.goal.pose), options);
+  const PlanResult result = planner_->plan(start, goal, options);
   res.success = result.ok();
   res.message = std::string(toString(result.status)) + ": " + result.message;
   res.length = result.length;

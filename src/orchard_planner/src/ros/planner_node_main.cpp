@@ -4,12 +4,13 @@
 #include <ompl/util/Console.h>
 #include <ros/ros.h>
 
-#include "orchard_planner/node_help.h"
+#include <orchard_plumbing/node_help.h>
+
 #include "orchard_planner/planner_node.h"
 
 int main(int argc, char** argv)
 {
-  if (orchard_planner::printHelp(argc, argv, "planner_node",
+  if (orchard_plumbing::printHelp(argc, argv, "planner_node",
                                  "Collision-free 3D paths with OMPL on the OctoMap from /octomap_binary or a map\n"
                                  "file: service /plan_path (orchard_msgs/PlanPath). Parameters: config/planner.yaml\n"
                                  "and the orchard_planner README."))

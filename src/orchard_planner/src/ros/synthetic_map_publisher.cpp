@@ -7,13 +7,15 @@
 
 #include <orchard_msgs/Octomap.h>
 
+#include <orchard_plumbing/node_help.h>
+#include <orchard_plumbing/params.h>
+
 #include "orchard_planner/map_io.h"
-#include "orchard_planner/node_help.h"
 #include "orchard_planner/synthetic_map.h"
 
 int main(int argc, char** argv)
 {
-  if (orchard_planner::printHelp(argc, argv, "synthetic_map_publisher",
+  if (orchard_plumbing::printHelp(argc, argv, "synthetic_map_publisher",
                                  "Publishes a synthetic orchard OctoMap latched on octomap_binary (~rows,\n"
                                  "~trees_per_row, ~row_spacing, ~tree_spacing, ~seed, ~output_file ...): for the\n"
                                  "planner without the simulator."))
@@ -23,17 +25,28 @@ int main(int argc, char** argv)
   orchard_planner::OrchardSpec spec;
   int seed = static_cast<int>(spec.seed);
   std::string frame_id, output_file;
-  pnh.param("rows", spec.rows, spec.rows);
-  pnh.param("trees_per_row", spec.trees_per_row, spec.trees_per_row);
-  pnh.param("row_spacing", spec.row_spacing, spec.row_spacing);
-  pnh.param("tree_spacing", spec.tree_spacing, spec.tree_spacing);
-  pnh.param("row_angle", spec.row_angle_deg, spec.row_angle_deg);
-  pnh.param("height_min", spec.height_min, spec.height_min);
-  pnh.param("height_max", spec.height_max, spec.height_max);
-  pnh.param("resolution", spec.resolution, spec.resolution);
-  pnh.param("seed", seed, seed);
-  pnh.param<std::string>("frame_id", frame_id, "map");
-  pnh.param<std::string>("output_file", output_file, "");
+  frame_id = "map";
+  try
+  {
+    const orchard_plumbing::ParamReader in(pnh);
+    in.read("rows", &spec.rows);
+    in.read("trees_per_row", &spec.trees_per_row);
+    in.read("row_spacing", &spec.row_spacing);
+    in.read("tree_spacing", &spec.tree_spacing);
+    in.read("row_angle", &spec.row_angle_deg);
+    in.read("height_min", &spec.height_min);
+    in.read("height_max", &spec.height_max);
+    in.read("resolution", &spec.resolution);
+    in.read("seed", &seed, 0);
+    in.read("frame_id", &frame_id);
+    in.read("output_file", &output_file);
+    in.refuseUnknown();
+  }
+  catch (const orchard_plumbing::ParamError& e)
+  {
+    ROS_FATAL("[orchard_planner::synthetic_map_publisher] bad parameter %s/%s", pnh.getNamespace().c_str(), e.what());
+    return 1;
+  }
   spec.seed = static_cast<std::uint32_t>(seed);
   if (spec.rows < 1 || spec.trees_per_row < 1 || !(spec.resolution > 0.0) || !(spec.row_spacing > 0.0) ||
       !(spec.tree_spacing > 0.0) || !(spec.height_max >= spec.height_min) || !(spec.height_min > spec.crown_base))
