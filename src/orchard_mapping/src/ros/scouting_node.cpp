@@ -94,15 +94,16 @@ int main(int argc, char** argv)
                                  "Parameters: config/scouting.yaml."))
     return 0;
   ros::init(argc, argv, "scouting");
+  // The handles outlive the node: the last one gone shuts roscpp down, and the message with it.
+  ros::NodeHandle nh, pnh("~");
   try
   {
-    orchard_mapping::ScoutingNode node(ros::NodeHandle(), ros::NodeHandle("~"));
+    orchard_mapping::ScoutingNode node(nh, pnh);
     ros::spin();
   }
   catch (const orchard_plumbing::ParamError& e)
   {
-    ROS_FATAL("[orchard_mapping::ScoutingNode] bad parameter %s/%s", ros::NodeHandle("~").getNamespace().c_str(),
-              e.what());
+    ROS_FATAL("[orchard_mapping::ScoutingNode] bad parameter %s/%s", pnh.getNamespace().c_str(), e.what());
     return 1;
   }
   return 0;
