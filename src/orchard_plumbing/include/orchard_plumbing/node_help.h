@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <cstring>
 
-namespace orchard_mapping
+namespace orchard_plumbing
 {
 // True (after printing usage) when argv holds -h or --help: main returns 0 then.
 inline bool printHelp(int argc, char** argv, const char* name, const char* description)
@@ -20,4 +20,4 @@ inline bool printHelp(int argc, char** argv, const char* name, const char* descr
   }
   return false;
 }
-}  // namespace orchard_mapping
+}  // namespace orchard_plumbing
