@@ -52,3 +52,8 @@ min_rebuild_interval: 0.0    # (double, s, >= 0) a newer map from octomap_binary
                              #   at most this often (a replacement reads the map and rebuilds the
                              #   distance map unless its obstacles are unchanged: a few tenths of a
                              #   second for the default world); 0 = always the newest map
+map_on_request: true         # (bool) subscribe to octomap_binary only while a request reads the map
+                             #   (the mapper's latched map then costs one serialisation per request,
+                             #   not one per map update); false = stay subscribed
+map_wait: 2.0                # (double, s of wall time, [0, 60]) how long a request waits for the
+                             #   latched map (none: the previous map, or NO_MAP without one)

@@ -33,6 +33,8 @@ private:
   bool planPath(orchard_msgs::PlanPath::Request& req, orchard_msgs::PlanPath::Response& res);
   /// Adopts the newest received map if it is due; false (and *why) when no map can be used.
   bool updateMap(std::string* why);
+  /// With map_on_request: reads the latched map topic now when a new map is due.
+  void fetchMapIfDue();
   /// The newest pending message that reads as a map (malformed ones are logged and dropped);
   /// nullptr, and *unchanged = true, when it holds the same bytes as the map in use.
   std::unique_ptr<octomap::OcTree> takePendingMessage(bool* unchanged);
@@ -40,6 +42,8 @@ private:
   ros::NodeHandle nh_, pnh_;
   std::string frame_id_;
   double min_rebuild_interval_ = 0.0;
+  bool map_on_request_ = true;  // subscribe to octomap_binary only while a request reads it
+  double map_wait_ = 2.0;       // s of wall time a request waits for the map
   std::unique_ptr<Planner> planner_;
   std::unique_ptr<octomap::OcTree> pending_;  // map_file, not yet given to the planner
   std::deque<orchard_msgs::Octomap::ConstPtr> pending_msgs_;  // the newest messages, read at the next request

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <orchard_plumbing/latched_fetch.h>
 #include <orchard_plumbing/params.h>
 #include <orchard_plumbing/rotation.h>
 
@@ -59,6 +60,8 @@ PlannerNode::PlannerNode(ros::NodeHandle nh, ros::NodeHandle private_nh) : nh_(n
     in.read("frame_id", &frame_id_);
     in.read("min_rebuild_interval", &min_rebuild_interval_, 0.0);
     in.read("map_file", &map_file);
+    in.read("map_on_request", &map_on_request_);
+    in.read("map_wait", &map_wait_, 0.0, 60.0);
     in.refuseUnknown();
   }
   catch (const orchard_plumbing::ParamError& e)
@@ -90,13 +93,16 @@ PlannerNode::PlannerNode(ros::NodeHandle nh, ros::NodeHandle private_nh) : nh_(n
   }
 
   path_pub_ = nh_.advertise<nav_msgs::Path>("planned_path", 1, true);
-  map_sub_ = nh_.subscribe("octomap_binary", 1, &PlannerNode::mapCallback, this);
+  // Why on request by default: a subscription kept open makes the mapper serialise the whole
+  // octree on every update (seconds per update on a large orchard) for maps no one reads.
+  if (!map_on_request_)
+    map_sub_ = nh_.subscribe("octomap_binary", 1, &PlannerNode::mapCallback, this);
   plan_srv_ = nh_.advertiseService("plan_path", &PlannerNode::planPath, this);
-  ROS_INFO("[orchard_planner::PlannerNode] %s; frame_id %s, min_rebuild_interval %.1f s, map %s, map topic %s, "
-           "service %s",
+  ROS_INFO("[orchard_planner::PlannerNode] %s; frame_id %s, min_rebuild_interval %.1f s, map %s, map topic %s "
+           "(%s), service %s",
            planner_->config().describe().c_str(), frame_id_.c_str(), min_rebuild_interval_,
-           map_file.empty() ? "(from topic)" : map_file.c_str(), map_sub_.getTopic().c_str(),
-           plan_srv_.getService().c_str());
+           map_file.empty() ? "(from topic)" : map_file.c_str(), nh_.resolveName("octomap_binary").c_str(),
+           map_on_request_ ? "read at each request" : "subscribed", plan_srv_.getService().c_str());
 }
 
 void PlannerNode::mapCallback(const orchard_msgs::Octomap::ConstPtr& msg)
@@ -148,6 +154,18 @@ std::unique_ptr<octomap::OcTree> PlannerNode::takePendingMessage(bool* unchanged
   return nullptr;
 }
 
+void PlannerNode::fetchMapIfDue()
+{
+  if (!map_on_request_ || (has_map_ && (ros::WallTime::now() - last_rebuild_).toSec() < min_rebuild_interval_))
+    return;
+  const std::size_t got = orchard_plumbing::fetchLatched<orchard_msgs::Octomap>(
+      nh_, "octomap_binary", map_wait_,
+      [this](const orchard_msgs::Octomap::ConstPtr& msg) { mapCallback(msg); });
+  if (got == 0 && has_map_)
+    ROS_WARN_THROTTLE(10.0, "[orchard_planner::PlannerNode::fetchMapIfDue] no map on %s within %.1f s: planning on "
+                      "the previous one", nh_.resolveName("octomap_binary").c_str(), map_wait_);
+}
+
 bool PlannerNode::updateMap(std::string* why)
 {
   const bool due = !has_map_ || (ros::WallTime::now() - last_rebuild_).toSec() >= min_rebuild_interval_;
@@ -189,7 +207,7 @@ bool PlannerNode::updateMap(std::string* why)
   }
   if (!has_map_)
   {
-    *why = "no map received yet on " + (map_sub_ ? map_sub_.getTopic() : std::string("octomap_binary"));
+    *why = "no map received yet on " + nh_.resolveName("octomap_binary");
     return false;
   }
   return true;
@@ -222,6 +240,7 @@ bool PlannerNode::planPath(orchard_msgs::PlanPath::Request& req, orchard_msgs::P
     return true;
   }
   std::string why;
+  fetchMapIfDue();
   if (!updateMap(&why))
   {
     res.message = std::string("NO_MAP: ") + why;
