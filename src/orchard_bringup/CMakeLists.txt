@@ -3,9 +3,10 @@ project(orchard_bringup)
 
 find_package(catkin REQUIRED COMPONENTS orchard_msgs orchard_plumbing rospy)
 catkin_python_setup()
-catkin_package(CATKIN_DEPENDS orchard_msgs orchard_plumbing orchard_sim rospy)
+catkin_package(CATKIN_DEPENDS orchard_msgs orchard_plumbing rospy)
 
-catkin_install_python(PROGRAMS nodes/launch_status nodes/make_report nodes/mission nodes/playback nodes/tree_fusion
+catkin_install_python(PROGRAMS nodes/launch_status nodes/make_report nodes/mission nodes/playback
+  nodes/scout_and_map nodes/tree_fusion test/integration/check_localisation
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
@@ -18,4 +19,5 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/integration/mission_interrupt.test)
   add_rostest(test/integration/mission_plan_failure.test)
   add_rostest(test/integration/playback_realsense.test)
+  add_rostest(test/integration/scout_and_map.test)
 endif()

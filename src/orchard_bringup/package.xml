@@ -9,13 +9,13 @@
   <buildtool_depend>catkin</buildtool_depend>
   <depend>orchard_msgs</depend>
   <depend>orchard_plumbing</depend>
-  <depend>orchard_sim</depend>
   <depend>rospy</depend>
   <depend>actionlib</depend>
   <depend>geometry_msgs</depend>
   <depend>nav_msgs</depend>
   <exec_depend>orchard_mapping</exec_depend>
   <exec_depend>orchard_planner</exec_depend>
+  <exec_depend>orchard_sim</exec_depend>
   <exec_depend>rosbag</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>

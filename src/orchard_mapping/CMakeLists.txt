@@ -69,7 +69,7 @@ install(TARGETS octomap_server_node scouting_node tree_localisation_node scoutin
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
-catkin_install_python(PROGRAMS nodes/scout_and_map test/check_localisation test/check_map_products
+catkin_install_python(PROGRAMS test/check_map_products
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
@@ -87,5 +87,4 @@ if(CATKIN_ENABLE_TESTING)
   orchard_add_pytest(test/unit)
   find_package(rostest REQUIRED)
   add_rostest(test/map_products.test)
-  add_rostest(test/scout_and_map.test)
 endif()

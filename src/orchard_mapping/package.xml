@@ -24,15 +24,12 @@
   <depend>visualization_msgs</depend>
   <depend>octomap</depend>
 
-  <exec_depend>actionlib</exec_depend>
-  <exec_depend>actionlib_msgs</exec_depend>
-  <exec_depend>orchard_sim</exec_depend>
+  <!-- The Python evaluation of localisation (orchard_mapping.evaluation, plot). -->
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
-  <exec_depend>rospy</exec_depend>
-  <exec_depend>std_srvs</exec_depend>
 
+  <test_depend>rospy</test_depend>
   <test_depend>roslaunch</test_depend>
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>

@@ -1,9 +1,9 @@
 # The mission executive (nodes/mission, private namespace). Format of each comment:
 # (type, unit, range) meaning. Paper sections: scouting 4.1-4.2, localisation 4.3, between-row
 # flight 4.4, data collection 5. The launch file adds field_length, field_width, tallest_tree
-# (from the world args), scouting/* (orchard_mapping config/scouting.yaml) and output.
+# (from the world args), scouting/* (config/scouting.yaml) and output.
 
-# --- scouting flight, localisation and lane pass (orchard_mapping.mission_flight, as scout_and_map)
+# --- scouting flight, localisation and lane pass (orchard_bringup.flight, as scout_and_map)
 speed: 2.0                     # (float, m/s, >= 0) sec. 4.2 cruise speed of the scouting goals; 0 = the drone's maximum
 tolerance: 0.1                 # (float, m, >= 0) fly_to position tolerance while scouting; 0 = the drone's default
 lane_pass: true                # (bool) sec. 4.3 after scouting, fly the lanes with the camera horizontal so the
@@ -14,6 +14,8 @@ settle_time: 1.5               # (float, s of sim time, >= 0) wait after a fligh
 goal_timeout: 120.0            # (float, s of wall time, > 0) give up on one fly_to goal after this (scouting and
                                #   collection)
 match_distance: 0.75           # (float, m, > 0) sec. 8 an estimate farther than this from every true stem is spurious
+world_param_ns: /orchard_sim/world  # (str) namespace of the simulator's world args recorded in mission.json and
+                               #   localisation.json; '' = none (a real flight without the simulator)
 ready_timeout: 300.0           # (float, s of wall time, > 0) wait this long for the simulator, mapping and planner
 plan_call_timeout: 60.0        # (float, s of wall time, > 0) /plan_path must answer within its time limit plus this
 bag_compression: lz4           # (str, none|lz4|bz2) chunk compression of OUTPUT/mission.bag: lz4 writes the default

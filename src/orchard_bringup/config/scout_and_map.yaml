@@ -12,3 +12,5 @@ goal_timeout: 120.0            # (float, s of wall time, > 0) give up on one fly
 match_distance: 0.75           # (float, m, > 0) an estimate farther than this from every true stem is spurious
                                #   (half the default tree spacing)
 plot: true                     # (bool) write top_view.png
+world_param_ns: /orchard_sim/world  # (str) namespace of the simulator's world args recorded in
+                               #   localisation.json; '' = none (a real flight without the simulator)

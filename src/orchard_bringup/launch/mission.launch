@@ -97,7 +97,7 @@
     <param name="collection/max_range" value="$(arg collection_max_range)"/>
   </group>
   <!-- The field (M x N) is the planted rectangle with half a spacing of border (as in
-       orchard_mapping's scout_and_map.launch): its corner and orientation follow from the world args. -->
+       scout_and_map.launch): its corner and orientation follow from the world args. -->
   <include file="$(find orchard_mapping)/launch/scouting.launch">
     <arg name="field_origin_x" value="$(eval -0.5 * float(tree_spacing) * cos(radians(float(row_angle))) + 0.5 * float(row_spacing) * sin(radians(float(row_angle))))"/>
     <arg name="field_origin_y" value="$(eval -0.5 * float(tree_spacing) * sin(radians(float(row_angle))) - 0.5 * float(row_spacing) * cos(radians(float(row_angle))))"/>
@@ -120,7 +120,7 @@
   <node pkg="orchard_bringup" type="mission" name="mission" output="screen" required="$(arg required)">
     <rosparam command="load" file="$(find orchard_bringup)/config/mission.yaml"/>
     <rosparam command="load" file="$(arg mission_overlay)" if="$(eval mission_overlay != '')"/>
-    <rosparam command="load" file="$(find orchard_mapping)/config/scouting.yaml" ns="scouting"/>
+    <rosparam command="load" file="$(find orchard_bringup)/config/scouting.yaml" ns="scouting"/>
     <param name="scouting/fov_horizontal" value="$(arg fov_horizontal)"/>
     <param name="scouting/margin" value="$(arg margin)"/>
     <param name="field_length" value="$(eval int(trees_per_row) * float(tree_spacing))"/>

@@ -1,6 +1,6 @@
 <launch>
   <!-- Scout and map (paper sec. 4.1-4.3) in the simulator: fly the scouting waypoints with
-       /drone/fly_to, map with the OctoMap nodelet, localise trees and rows, (lane pass, localise
+       drone/fly_to, map with the OctoMap nodelet, localise trees and rows, (lane pass, localise
        again), save the map and write OUTPUT/trees.csv, localisation.json and top_view.png. -->
   <!-- World args: the same on every launch file that starts the simulator (DESIGN.md). -->
   <arg name="rows" default="3"/>
@@ -71,10 +71,10 @@
     <arg name="field_yaw" value="$(arg row_angle)"/>
   </include>
 
-  <node pkg="orchard_mapping" type="scout_and_map" name="scout_and_map" output="screen" required="$(arg required)">
-    <rosparam command="load" file="$(find orchard_mapping)/config/scout_and_map.yaml"/>
+  <node pkg="orchard_bringup" type="scout_and_map" name="scout_and_map" output="screen" required="$(arg required)">
+    <rosparam command="load" file="$(find orchard_bringup)/config/scout_and_map.yaml"/>
     <rosparam command="load" file="$(arg mission_overlay)" if="$(eval mission_overlay != '')"/>
-    <rosparam command="load" file="$(find orchard_mapping)/config/scouting.yaml" ns="scouting"/>
+    <rosparam command="load" file="$(find orchard_bringup)/config/scouting.yaml" ns="scouting"/>
     <param name="scouting/fov_horizontal" value="$(arg fov_horizontal)"/>
     <param name="scouting/margin" value="$(arg margin)"/>
     <param name="field_length" value="$(eval int(trees_per_row) * float(tree_spacing))"/>

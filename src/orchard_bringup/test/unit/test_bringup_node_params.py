@@ -7,8 +7,8 @@ import yaml
 
 from orchard_bringup.fusion.node_params import FusionNodeParams
 from orchard_bringup.mission.config import MissionConfig
+from orchard_bringup.flight.scout_params import ScoutingParams
 from orchard_bringup.mission.node_params import MissionNodeParams
-from orchard_mapping.scout_params import ScoutingParams
 from orchard_plumbing.params import ConfigError, defaults, read_params
 
 CONFIG = os.path.join(os.path.dirname(__file__), "..", "..", "config")

@@ -5,7 +5,7 @@ import os
 import pytest
 import yaml
 
-from orchard_mapping.scout_params import SCOUTING_CLEARANCE, ScoutAndMapParams, ScoutingParams, as_scout_dict
+from orchard_bringup.flight.scout_params import SCOUTING_CLEARANCE, ScoutAndMapParams, ScoutingParams, as_scout_dict
 from orchard_plumbing.params import ConfigError, defaults, read_params
 
 CONFIG = os.path.join(os.path.dirname(__file__), "..", "..", "config")

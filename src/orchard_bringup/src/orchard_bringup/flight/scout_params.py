@@ -1,12 +1,14 @@
-"""Parameters of the scouting flight, shared by nodes/scout_and_map and orchard_bringup's mission
-(their private namespaces): ``~scouting/*`` (config/scouting.yaml) and the flight keys of
-config/scout_and_map.yaml / the mission's config/mission.yaml. One default each; the YAML files
-document the same values (a unit test keeps them equal). ``as_scout_dict`` hands the checked
-values to mission_flight.ScoutParams.from_params."""
+"""Parameters of the scouting flight, shared by nodes/scout_and_map and nodes/mission (their
+private namespaces): ``~scouting/*`` (config/scouting.yaml) and the flight keys of
+config/scout_and_map.yaml and config/mission.yaml. One default each; the YAML files document the
+same values (a unit test keeps them equal). ``as_scout_dict`` hands the checked values to
+scouting.ScoutParams.from_params."""
 import dataclasses
 from dataclasses import dataclass
 
 from orchard_plumbing.params import param
+
+from .names import WORLD_PARAM_NS
 
 # The paper's drone clearance above the tallest crown (sec. 4.1, eq. 1: h_d = h_tree_max + clearance).
 SCOUTING_CLEARANCE = 0.5
@@ -14,7 +16,7 @@ SCOUTING_CLEARANCE = 0.5
 
 @dataclass
 class ScoutingParams:
-    fov_horizontal: float = param(87.0, "deg, FoV_h of the depth camera; <= 0 = from /camera/depth/camera_info",
+    fov_horizontal: float = param(87.0, "deg, FoV_h of the depth camera; <= 0 = from camera/depth/camera_info",
                                   high=180.0, high_open=True)
     gimbal_angle: float = param(90.0, "deg to the horizontal; 90 = straight down", low=0.0, low_open=True,
                                 high=90.0)
@@ -40,6 +42,8 @@ class ScoutFlightParams:
     goal_timeout: float = param(120.0, "s of wall time, give up on one fly_to goal", low=0.0, low_open=True)
     match_distance: float = param(0.75, "m, an estimate farther from every true stem is spurious", low=0.0,
                                   low_open=True)
+    world_param_ns: str = param(WORLD_PARAM_NS, "namespace of the simulator's world args recorded in "
+                                "localisation.json; '' = none (a real flight)")
     scouting: ScoutingParams = param(None, "~scouting/*: config/scouting.yaml", kind=ScoutingParams)
 
 
@@ -50,5 +54,5 @@ class ScoutAndMapParams(ScoutFlightParams):
 
 
 def as_scout_dict(params):
-    """The checked parameters as the dict mission_flight.ScoutParams.from_params reads."""
+    """The checked parameters as the dict scouting.ScoutParams.from_params reads."""
     return dataclasses.asdict(params)

@@ -1,10 +1,11 @@
 """nodes/mission's private parameters (config/mission.yaml documents each): the scouting flight's,
-shared with orchard_mapping's scout_and_map, the mission's own timeouts and bag settings, and the
+shared with nodes/scout_and_map, the mission's own timeouts and bag settings, and the
 `collection` block, parsed by config.MissionConfig."""
 from dataclasses import dataclass
 
-from orchard_mapping.scout_params import ScoutFlightParams
 from orchard_plumbing.params import param
+
+from ..flight.scout_params import ScoutFlightParams
 
 
 @dataclass

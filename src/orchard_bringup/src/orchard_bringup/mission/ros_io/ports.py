@@ -1,6 +1,6 @@
-"""The executive's ports on ROS (see mission/executive.py for the interface): flight through
-orchard_mapping.mission_flight (one implementation with scout_and_map), /plan_path, the camera,
-/mission/recording and /mission/waypoint, the bag recorder, the map and fusion services."""
+"""The executive's ports on ROS (see mission/executive.py for the interface): flight, scouting,
+the camera and the map through orchard_bringup.flight (one implementation with scout_and_map),
+/plan_path, /mission/recording and /mission/waypoint, the bag recorder and the fusion service."""
 import importlib
 import math
 import os
@@ -11,13 +11,17 @@ from geometry_msgs.msg import PoseStamped
 from orchard_msgs.msg import RecordingGate, TreeArray
 from orchard_msgs.srv import PlanPath, PlanPathRequest
 from std_msgs.msg import Int32
-from std_srvs.srv import SetBool, Trigger
+from std_srvs.srv import Trigger
 
 from orchard_mapping import evaluation
 from orchard_plumbing import messages
-from orchard_mapping import mission_flight as mf
-from orchard_mapping.scout_params import as_scout_dict
 
+from ...flight import drone, mapping_client, scouting
+from ...flight.localisation_report import (finite, fmt, localisation_report, row_direction, scout_plot_args,
+                                           trees_of, truth_trees, world_params, write_localisation_outputs)
+from ...flight.names import GROUND_TRUTH_TREES
+from ...flight.scout_params import as_scout_dict
+from ...flight.topics import Latest
 from ..executive import ScoutResult
 from ..geometry import Pose
 from ..planning import PlanReply
@@ -25,8 +29,6 @@ from ...recording_gate import GATE_TOPIC
 from .bag_recorder import gate_message
 
 NAME = "[mission]"
-WORLD_KEYS = ("rows", "trees_per_row", "row_spacing", "tree_spacing", "row_angle", "missing", "height_min",
-              "height_max", "seed", "season", "day")
 
 
 def pose_of(p):
@@ -49,8 +51,8 @@ class RosPorts:
         self.p = params
         self.output = output
         self.recorder = recorder
-        self.flight = flight or mf.Flight(tolerance=params.tolerance, goal_timeout=params.goal_timeout, name=NAME)
-        self.truth_latest = mf.Latest("/sim/ground_truth/trees", TreeArray)
+        self.flight = flight or drone.Flight(tolerance=params.tolerance, goal_timeout=params.goal_timeout, name=NAME)
+        self.truth_latest = Latest(GROUND_TRUTH_TREES, TreeArray)
         self.pub_recording = rospy.Publisher(GATE_TOPIC, RecordingGate, queue_size=1, latch=True)
         self.pub_waypoint = rospy.Publisher("/mission/waypoint", Int32, queue_size=1, latch=True)
         self.pub_recording.publish(gate_message(False))
@@ -61,12 +63,12 @@ class RosPorts:
     # --- set-up ----------------------------------------------------------------------------
     def wait_ready(self):
         rospy.loginfo("%s waiting for the simulator, mapping, localisation and planner", NAME)
-        mf.wait_for_scouting_services(self.flight, self.p.ready_timeout)
+        scouting.wait_for_scouting_services(self.flight, self.p.ready_timeout)
         rospy.wait_for_service("/plan_path", timeout=self.p.ready_timeout)
-        self._truth_msg = mf.truth_trees(120.0, self.truth_latest)
+        self._truth_msg = truth_trees(120.0, self.truth_latest)
 
     def world(self):
-        return {k: rospy.get_param("/orchard_sim/world/" + k, None) for k in WORLD_KEYS}
+        return world_params(self.p.world_param_ns)
 
     def node_resources(self):
         """({node: CPU seconds}, {node: peak resident MiB}) of every node of this master that runs
@@ -93,24 +95,24 @@ class RosPorts:
                  "trunk_diameter": t.trunk_diameter, "crown_width": t.crown_width}
                 for t in self._truth_msg.trees]
 
-    # --- scouting and localisation (orchard_mapping.mission_flight) -------------------------
+    # --- scouting and localisation (orchard_bringup.flight) ---------------------------------
     def scout(self, on_stage):
-        sp = mf.ScoutParams.from_params(as_scout_dict(self.p))
-        truths = mf.trees_of(self._truth_msg)
+        sp = scouting.ScoutParams.from_params(as_scout_dict(self.p))
+        truths = trees_of(self._truth_msg)
         wall0 = time.time()
-        out = mf.scout(self.flight, sp, self.output, truths, NAME, on_stage=on_stage)
+        out = scouting.scout(self.flight, sp, self.output, truths, NAME, on_stage=on_stage)
         self.recorder.start()   # subscribed now, before the first hover
         self._home = self.flight.home
-        estimates = mf.trees_of(out.loc.trees)
+        estimates = trees_of(out.loc.trees)
         final = evaluation.evaluate(estimates, truths, sp.match_distance)
-        voxels = mf.occupied_voxels(10.0)
-        direction = mf.row_direction(estimates)
-        report = mf.localisation_report(sp, out, self.flight, truths, estimates, final, direction, None, False,
-                                        voxels, rospy.get_time() - out.sim_start, time.time() - wall0)
-        plot_args = mf.scout_plot_args(voxels, estimates, truths, direction, out, sp.lane_pass)
-        mf.write_localisation_outputs(self.output, report, estimates, truths, final, plot_args, NAME)
+        voxels = mapping_client.occupied_voxels(10.0)
+        direction = row_direction(estimates)
+        report = localisation_report(sp, out, self.flight, truths, estimates, final, direction, None, False,
+                                     voxels, rospy.get_time() - out.sim_start, time.time() - wall0, self.world())
+        plot_args = scout_plot_args(voxels, estimates, truths, direction, out, sp.lane_pass)
+        write_localisation_outputs(self.output, report, estimates, truths, final, plot_args, NAME)
         rospy.loginfo("%s localisation: %d found, %d missed, %d spurious, max deviation %s m", NAME, final.found,
-                      final.missed, final.spurious, mf.fmt(final.max_deviation_m))
+                      final.missed, final.spurious, fmt(final.max_deviation_m))
         return ScoutResult(
             trees=estimates,
             collection_waypoints=[pose_of(p) for p in out.loc.collection_waypoints.poses],
@@ -119,7 +121,7 @@ class RosPorts:
             scouting_path=list(out.scouting_trail),
             lane_path=list(out.lane_trail),
             scouting_flown_m=out.scouting_flown, lane_flown_m=out.lane_flown_m, altitude=out.altitude,
-            takeoff_time=out.sim_start, localisation=mf.finite(report),
+            takeoff_time=out.sim_start, localisation=finite(report),
             files={"trees_csv": os.path.join(self.output, "trees.csv"),
                    "localisation": os.path.join(self.output, "localisation.json"),
                    "scout_top_view": os.path.join(self.output, "top_view.png")})
@@ -162,7 +164,7 @@ class RosPorts:
 
     def camera(self, on):
         try:
-            rospy.ServiceProxy("/camera/enable", SetBool)(bool(on))
+            drone.enable_camera(on)
         except rospy.ServiceException as exc:
             rospy.logwarn("%s camera/enable %s failed: %s", NAME, on, exc)
 
@@ -173,12 +175,11 @@ class RosPorts:
         self.pub_recording.publish(gate)
 
     def land(self):
-        res = rospy.ServiceProxy("/drone/land", Trigger)()
-        return res.success, res.message
+        return drone.land()
 
     # --- outputs ---------------------------------------------------------------------------
     def save_map(self, path):
-        return mf.save_map(path, NAME)
+        return mapping_client.save_map(path, NAME)
 
     def save_fusion(self, timeout):
         try:
@@ -219,7 +220,7 @@ class RosPorts:
         return list(self.flight.trail)
 
     def voxels(self):
-        return mf.occupied_voxels(5.0)
+        return mapping_client.occupied_voxels(5.0)
 
     def stopping(self):
         return rospy.is_shutdown()
