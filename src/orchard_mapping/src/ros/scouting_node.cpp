@@ -91,7 +91,8 @@ int main(int argc, char** argv)
   if (orchard_plumbing::printHelp(argc, argv, "scouting_node",
                                  "The paper's eq. 1 scouting waypoints as a service: ~get_scouting_waypoints\n"
                                  "(orchard_msgs/GetScoutingWaypoints, boustrophedon over the M x N field).\n"
-                                 "Parameters: config/scouting.yaml."))
+                                 "Parameters: ~frame_id and the field pose (README.md); the flight parameters come in each request\n"
+                                 "(orchard_bringup/config/scouting.yaml)."))
     return 0;
   ros::init(argc, argv, "scouting");
   // The handles outlive the node: the last one gone shuts roscpp down, and the message with it.
