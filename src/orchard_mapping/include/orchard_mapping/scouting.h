@@ -10,7 +10,8 @@
 
 namespace orchard_mapping
 {
-/// Parameters of the scouting flight (orchard_bringup/config/scouting.yaml, sent in each request). Defaults are the paper's.
+/// Parameters of the scouting flight (orchard_bringup/config/scouting.yaml, sent in each request).
+/// Defaults are the paper's.
 struct ScoutingConfig
 {
   double fov_horizontal_deg = 87.0;  ///< FoV_h of the depth camera (deg, (0, 180)); D435i depth 1280x720: 87
