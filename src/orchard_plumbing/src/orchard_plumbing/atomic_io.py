@@ -87,11 +87,25 @@ def _remove(tmp):
         pass
 
 
+@contextlib.contextmanager
+def _abandon_on_error(tmp, path):
+    """On any error in the block: the temp file removed (the old target kept) and an OSError
+    re-raised naming the target path."""
+    try:
+        yield
+    except BaseException as exc:
+        _remove(tmp)
+        named = _named(exc, path)
+        if named is exc:
+            raise
+        raise named from exc
+
+
 def write_bytes(path, data):
     """Write bytes to path atomically; on any error the temp file is removed, the old file kept."""
     folder, name = _prepare(path)
     fd, tmp = _make_temp(folder, name)
-    try:
+    with _abandon_on_error(tmp, path):
         try:
             view = memoryview(data)
             while view:
@@ -101,12 +115,6 @@ def write_bytes(path, data):
         finally:
             os.close(fd)
         _commit(tmp, path)
-    except BaseException as exc:
-        _remove(tmp)
-        named = _named(exc, path)
-        if named is exc:
-            raise
-        raise named from exc
 
 
 def write_text(path, text):
@@ -126,19 +134,13 @@ def write_with(path, writer):
     folder, name = _prepare(path)
     fd, tmp = _make_temp(folder, name)
     os.close(fd)
-    try:
+    with _abandon_on_error(tmp, path):
         if writer(tmp) is False:
             raise OSError(errno.EIO, "cannot write %s: the writer reported a failure" % path, path)
         if not os.path.isfile(tmp) or os.path.islink(tmp):
             raise OSError(errno.EIO, "cannot write %s: the writer left no file" % path, path)
         _fsync_file(tmp)
         _commit(tmp, path)
-    except BaseException as exc:
-        _remove(tmp)
-        named = _named(exc, path)
-        if named is exc:
-            raise
-        raise named from exc
 
 
 @contextlib.contextmanager
@@ -149,16 +151,10 @@ def open_atomic(path, mode="w", encoding="utf-8", newline=None):
         raise ValueError("open_atomic: mode must be 'w' or 'wb', not %r" % mode)
     folder, name = _prepare(path)
     fd, tmp = _make_temp(folder, name)
-    try:
+    with _abandon_on_error(tmp, path):
         kwargs = {} if mode == "wb" else dict(encoding=encoding, newline=newline)
         with os.fdopen(fd, mode, **kwargs) as f:
             yield f
             f.flush()
             os.fsync(f.fileno())
         _commit(tmp, path)
-    except BaseException as exc:
-        _remove(tmp)
-        named = _named(exc, path)
-        if named is exc:
-            raise
-        raise named from exc
