@@ -21,6 +21,7 @@
 
 #include <sensor_msgs/point_cloud2_iterator.h>
 #include <orchard_plumbing/cloud_check.h>
+#include <orchard_plumbing/cloud_layout.h>
 
 #include "orchard_mapping/cloud_conversion.h"
 #include "orchard_mapping/map_queries.h"
@@ -140,22 +141,8 @@ Frame render(const std::vector<Tree>& trees, const Camera& cam, const double pos
 {
   Frame f;
   sensor_msgs::PointCloud2& c = f.msg;
+  c = orchard_plumbing::xyzRgbCloud(cam.width, cam.height);  // the simulator's layout
   c.header.frame_id = "camera_depth_optical_frame";
-  const char* names[4] = { "x", "y", "z", "rgb" };  // the simulator's layout: 4 float32, point_step 16
-  for (int k = 0; k < 4; ++k)
-  {
-    sensor_msgs::PointField field;
-    field.name = names[k];
-    field.offset = 4 * k;
-    field.datatype = sensor_msgs::PointField::FLOAT32;
-    field.count = 1;
-    c.fields.push_back(field);
-  }
-  c.height = cam.height;
-  c.width = cam.width;
-  c.point_step = 16;
-  c.row_step = c.point_step * cam.width;
-  c.data.assign(static_cast<std::size_t>(c.row_step) * c.height, 0);
   c.is_dense = false;
   for (int i = 0; i < 3; ++i)
   {

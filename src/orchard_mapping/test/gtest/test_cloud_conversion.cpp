@@ -6,6 +6,8 @@
 
 #include <sensor_msgs/point_cloud2_iterator.h>
 
+#include <orchard_plumbing/cloud_layout.h>
+
 #include "orchard_mapping/cloud_conversion.h"
 
 using namespace orchard_mapping;
@@ -15,23 +17,8 @@ namespace
 // An organized cloud like the simulator's: x y z rgb float32, point_step 16.
 sensor_msgs::PointCloud2 cloud(int w, int h)
 {
-  sensor_msgs::PointCloud2 c;
+  sensor_msgs::PointCloud2 c = orchard_plumbing::xyzRgbCloud(w, h);
   c.header.frame_id = "camera_depth_optical_frame";
-  const char* names[4] = { "x", "y", "z", "rgb" };
-  for (int k = 0; k < 4; ++k)
-  {
-    sensor_msgs::PointField f;
-    f.name = names[k];
-    f.offset = 4 * k;
-    f.datatype = sensor_msgs::PointField::FLOAT32;
-    f.count = 1;
-    c.fields.push_back(f);
-  }
-  c.height = h;
-  c.width = w;
-  c.point_step = 16;
-  c.row_step = c.point_step * w;
-  c.data.resize(c.row_step * h);
   sensor_msgs::PointCloud2Iterator<float> x(c, "x"), y(c, "y"), z(c, "z");
   for (int i = 0; i < w * h; ++i, ++x, ++y, ++z)
   {

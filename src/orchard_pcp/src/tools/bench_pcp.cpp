@@ -27,6 +27,8 @@
 #include <string>
 #include <vector>
 
+#include <orchard_plumbing/cloud_layout.h>
+
 #include "orchard_pcp/cloud_io.h"
 #include "orchard_pcp/config.h"
 #include "orchard_pcp/isa.h"
@@ -220,21 +222,7 @@ std::vector<Frame> loadFrames(const std::string& folder) {
 
 sensor_msgs::PointCloud2 simMessage(const Cloud& c) {
   // The simulator's /camera/depth/color/points layout: x y z rgb float32, point_step 16.
-  sensor_msgs::PointCloud2 m;
-  m.width = c.width;
-  m.height = c.height;
-  const char* names[4] = {"x", "y", "z", "rgb"};
-  for (int k = 0; k < 4; ++k) {
-    sensor_msgs::PointField f;
-    f.name = names[k];
-    f.offset = 4 * k;
-    f.datatype = sensor_msgs::PointField::FLOAT32;
-    f.count = 1;
-    m.fields.push_back(f);
-  }
-  m.point_step = 16;
-  m.row_step = 16 * m.width;
-  m.data.assign(static_cast<std::size_t>(m.row_step) * m.height, 0);
+  sensor_msgs::PointCloud2 m = orchard_plumbing::xyzRgbCloud(c.width, c.height);
   for (std::size_t i = 0; i < c.size(); ++i) std::memcpy(&m.data[16 * i], c[i].data, 12);
   return m;
 }

@@ -82,14 +82,11 @@ def trees_from_msg(msg):
 
 
 def tree_array_msg(trees, stamp, frame_id="map"):
-    """orchard_msgs/TreeArray of objects with TreeRecord's fields (``z`` or, for the simulator's
-    truth, ``z_ground``; n_views and height_sigma default to 0)."""
+    """orchard_msgs/TreeArray of TreeRecords."""
     msg = TreeArray(header=Header(stamp=stamp, frame_id=frame_id))
     for t in trees:
-        z = getattr(t, "z", None)
-        z = getattr(t, "z_ground", 0.0) if z is None else z
-        msg.trees.append(Tree(id=int(t.id), row=int(t.row), position=Point(float(t.x), float(t.y), float(z)),
+        msg.trees.append(Tree(id=int(t.id), row=int(t.row), position=Point(float(t.x), float(t.y), float(t.z)),
                               height=float(t.height), trunk_diameter=float(t.trunk_diameter),
-                              crown_width=float(t.crown_width), n_views=int(getattr(t, "n_views", 0)),
-                              height_sigma=float(getattr(t, "height_sigma", 0.0))))
+                              crown_width=float(t.crown_width), n_views=int(t.n_views),
+                              height_sigma=float(t.height_sigma)))
     return msg

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "orchard_plumbing/cloud_check.h"
+#include "orchard_plumbing/cloud_layout.h"
 
 namespace orchard_plumbing
 {
@@ -9,23 +10,7 @@ namespace
 {
 sensor_msgs::PointCloud2 cloud(std::uint32_t width, std::uint32_t height)
 {
-  sensor_msgs::PointCloud2 m;
-  m.width = width;
-  m.height = height;
-  const char* names[4] = { "x", "y", "z", "rgb" };
-  for (int k = 0; k < 4; ++k)
-  {
-    sensor_msgs::PointField f;
-    f.name = names[k];
-    f.offset = 4 * k;
-    f.datatype = sensor_msgs::PointField::FLOAT32;
-    f.count = 1;
-    m.fields.push_back(f);
-  }
-  m.point_step = 16;
-  m.row_step = 16 * width;
-  m.data.resize(static_cast<std::size_t>(m.row_step) * height);
-  return m;
+  return xyzRgbCloud(width, height);
 }
 
 bool mentions(const std::string& reason, const std::string& word)

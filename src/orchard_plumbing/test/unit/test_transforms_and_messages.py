@@ -58,11 +58,10 @@ def test_transform_msg_round_trip():
 
 
 def test_tree_array_round_trip_leaves_out_trees_without_a_position():
-    from types import SimpleNamespace
-    truth = [SimpleNamespace(id=3, row=1, x=1.0, y=2.0, z_ground=0.1, height=2.5, trunk_diameter=0.1,
-                             crown_width=1.2),
-             SimpleNamespace(id=4, row=1, x=float("nan"), y=2.0, z_ground=0.0, height=2.0, trunk_diameter=0.1,
-                             crown_width=1.0)]
+    truth = [messages.TreeRecord(id=3, row=1, x=1.0, y=2.0, z=0.1, height=2.5, trunk_diameter=0.1,
+                                 crown_width=1.2),
+             messages.TreeRecord(id=4, row=1, x=float("nan"), y=2.0, z=0.0, height=2.0, trunk_diameter=0.1,
+                                 crown_width=1.0)]
     msg = messages.tree_array_msg(truth, rospy.Time(1), "map")
     assert msg.header.frame_id == "map" and len(msg.trees) == 2 and msg.trees[0].n_views == 0
     trees = messages.trees_from_msg(msg)

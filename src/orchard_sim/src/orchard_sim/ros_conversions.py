@@ -88,6 +88,13 @@ def odometry_msg(position, velocity, yaw, yaw_rate, stamp, frame_id="odom", chil
     return msg
 
 
+def truth_records(trees):
+    """TreeRecords of the world's TreeTruth objects (stem at ground level; truth: no views, sigma 0),
+    for orchard_plumbing.messages.tree_array_msg."""
+    return [messages.TreeRecord(id=t.id, row=t.row, x=t.x, y=t.y, z=t.z_ground, height=t.height,
+                                trunk_diameter=t.trunk_diameter, crown_width=t.crown_width) for t in trees]
+
+
 def tree_markers_msg(trees, stamp, frame_id="map", ns="ground_truth"):
     """Cylinders (crown width x height) and id labels for rviz."""
     markers = MarkerArray()

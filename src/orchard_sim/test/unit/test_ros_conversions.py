@@ -46,3 +46,12 @@ def test_odometry_twist_is_in_the_body_frame():
     assert msg.twist.twist.linear.x == pytest.approx(1.0)
     assert msg.twist.twist.linear.y == pytest.approx(0.0, abs=1e-12)
     assert msg.header.frame_id == "odom" and msg.child_frame_id == "base_link"
+
+
+def test_truth_trees_reach_tree_array_with_their_ground_height():
+    from orchard_plumbing import messages
+    from orchard_sim.orchard import generate_world
+    world = generate_world()
+    msg = messages.tree_array_msg(conv.truth_records(world.trees), rospy.Time(0))
+    assert [t.id for t in msg.trees] == [t.id for t in world.trees]
+    assert msg.trees[0].position.z == world.trees[0].z_ground and msg.trees[0].n_views == 0
