@@ -166,3 +166,15 @@ def test_table2_seen_per_method_view():
     assert doc["height"]["pcp"]["trees_scored"] == 3 and doc["height"]["fused"]["trees_scored"] == 3
     assert doc["height"]["yolov3-tiny"]["trees_scored"] == 0 and doc["height"]["yolov3-tiny"]["trees_detected"] == 3
     assert doc["methods"]["pcp"]["evaluation"]["recall"] == 1.0
+
+
+def test_published_estimate_prefers_fused_then_pcp_and_nan_when_unmeasured():
+    from orchard_bringup.fusion.session import published_estimate
+    tree = {"id": -1, "row": 2, "x": 1.0, "y": 2.0, "n_views": 3,
+            "height": {"yolov3-tiny": {"mean": 2.4, "std": 0.3}, "fused": {"mean": 2.1, "std": 0.05}},
+            "trunk_diameter": {"yolov3-tiny": {"mean": 0.2}, "pcp": {"mean": 0.07}},
+            "crown_width": {}}
+    e = published_estimate(tree)
+    assert (e["id"], e["row"], e["n_views"]) == (0, 2, 3)
+    assert (e["height"], e["height_sigma"], e["trunk_diameter"]) == (2.1, 0.05, 0.07)
+    assert math.isnan(e["crown_width"])

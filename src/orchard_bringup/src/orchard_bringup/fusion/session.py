@@ -394,3 +394,19 @@ class FusionSession:
             entry["n_views"] = len(members)
             out.append(entry)
         return out
+
+
+def published_estimate(tree):
+    """The fields /trees/fused publishes for one ``FusionSession.trees()`` entry: each quantity's
+    fused mean, else PCP's, else the first method's (NaN when none), and the spread of that height."""
+    def best(quantity):
+        per_method = tree[quantity]
+        return per_method.get("fused") or per_method.get("pcp") or next(iter(per_method.values()), {})
+
+    def nan_if_none(value):
+        return value if value is not None else float("nan")
+    return dict(id=max(0, tree["id"]), row=tree["row"], x=tree["x"], y=tree["y"],
+                height=nan_if_none(best("height").get("mean")),
+                trunk_diameter=nan_if_none(best("trunk_diameter").get("mean")),
+                crown_width=nan_if_none(best("crown_width").get("mean")), n_views=int(tree["n_views"]),
+                height_sigma=nan_if_none(best("height").get("std")))
