@@ -48,10 +48,14 @@ max_distance_map_cells: 20000000  # (int, [1e4, 2e9]) distance map cell budget (
 # --- node -------------------------------------------------------------------------------------
 frame_id: map                # (string) frame of the map, of requests (empty = this) and of the paths
 map_file: ""                 # (string) .bt / .ot map loaded at start; "" = wait for octomap_binary
-min_rebuild_interval: 0.0    # (double, s, >= 0) a newer map from octomap_binary replaces the planner's
-                             #   at most this often (a replacement reads the map and rebuilds the
-                             #   distance map unless its obstacles are unchanged: a few tenths of a
-                             #   second for the default world); 0 = always the newest map
+min_rebuild_interval: 0.0    # (double, s, >= 0) a request reads a newer map from octomap_binary at most this
+                             #   often (a map with the same bytes is not parsed again; one with the same
+                             #   obstacles keeps the distance map); 0 = as map_refresh_share allows
+map_refresh_share: 0.1       # (double, [0.01, 1]) at most this share of wall time goes to reading maps: after
+                             #   a read that took t s (the mapper's serialisation, parsing, the distance map),
+                             #   the next waits t (1 - share) / share (0.3 s -> 2.7 s on the default world,
+                             #   ~10 s -> ~90 s on a 10 x 30 tree one); 1 = every request reads the newest map.
+                             #   The trees are mapped by the scouting flight before the first request
 map_on_request: true         # (bool) subscribe to octomap_binary only while a request reads the map
                              #   (the mapper's latched map then costs one serialisation per request,
                              #   not one per map update); false = stay subscribed

@@ -12,6 +12,7 @@
 #include <orchard_msgs/Octomap.h>
 #include <orchard_msgs/PlanPath.h>
 
+#include "orchard_planner/map_refresh.h"
 #include "orchard_planner/planner.h"
 
 namespace orchard_planner
@@ -31,24 +32,28 @@ public:
 private:
   void mapCallback(const orchard_msgs::Octomap::ConstPtr& msg);
   bool planPath(orchard_msgs::PlanPath::Request& req, orchard_msgs::PlanPath::Response& res);
-  /// Adopts the newest received map if it is due; false (and *why) when no map can be used.
-  bool updateMap(std::string* why);
-  /// With map_on_request: reads the latched map topic now when a new map is due.
-  void fetchMapIfDue();
+  /// Reads a newer map when the refresh policy says one is due (always while there is none):
+  /// fetches the latched topic (map_on_request), reads the newest pending message and rebuilds
+  /// the planner's distance map. False (and *why) when no map can be used.
+  bool refreshMap(std::string* why);
+  /// With map_on_request: subscribes to the latched map topic until a message comes or map_wait.
+  void fetchMap();
+  /// Gives pending_ to the planner; a map it refuses leaves the previous one in use.
+  void adoptPending();
   /// The newest pending message that reads as a map (malformed ones are logged and dropped);
   /// nullptr, and *unchanged = true, when it holds the same bytes as the map in use.
   std::unique_ptr<octomap::OcTree> takePendingMessage(bool* unchanged);
 
   ros::NodeHandle nh_, pnh_;
   std::string frame_id_;
-  double min_rebuild_interval_ = 0.0;
   bool map_on_request_ = true;  // subscribe to octomap_binary only while a request reads it
   double map_wait_ = 2.0;       // s of wall time a request waits for the map
   std::unique_ptr<Planner> planner_;
   std::unique_ptr<octomap::OcTree> pending_;  // map_file, not yet given to the planner
   std::deque<orchard_msgs::Octomap::ConstPtr> pending_msgs_;  // the newest messages, read at the next request
   orchard_msgs::Octomap::ConstPtr adopted_msg_;                // the message of the map in use
-  ros::WallTime last_rebuild_;
+  MapRefreshPolicy refresh_;  // when a newer map is read (min_rebuild_interval, map_refresh_share)
+  std::string last_map_error_;  // why the last map was refused
   bool has_map_ = false;
   std::size_t maps_received_ = 0, maps_rejected_ = 0, maps_unchanged_ = 0;
   ros::Subscriber map_sub_;

@@ -52,13 +52,14 @@ PlannerNode::PlannerNode(ros::NodeHandle nh, ros::NodeHandle private_nh) : nh_(n
   PlannerConfig config;
   std::string map_file;
   frame_id_ = "map";
-  min_rebuild_interval_ = 0.0;
+  double min_rebuild_interval = 0.0, map_refresh_share = 0.1;
   try
   {
     const orchard_plumbing::ParamReader in(pnh_);
     config = readPlannerConfig(in);
     in.read("frame_id", &frame_id_);
-    in.read("min_rebuild_interval", &min_rebuild_interval_, 0.0);
+    in.read("min_rebuild_interval", &min_rebuild_interval, 0.0);
+    in.read("map_refresh_share", &map_refresh_share, 0.01, 1.0);
     in.read("map_file", &map_file);
     in.read("map_on_request", &map_on_request_);
     in.read("map_wait", &map_wait_, 0.0, 60.0);
@@ -76,6 +77,7 @@ PlannerNode::PlannerNode(ros::NodeHandle nh, ros::NodeHandle private_nh) : nh_(n
     throw std::runtime_error(error);
   }
   planner_.reset(new Planner(config));
+  refresh_ = MapRefreshPolicy(min_rebuild_interval, map_refresh_share);
   if (!map_file.empty())
   {
     std::string why;
@@ -85,7 +87,7 @@ PlannerNode::PlannerNode(ros::NodeHandle nh, ros::NodeHandle private_nh) : nh_(n
       ROS_FATAL("[orchard_planner::PlannerNode] cannot load map_file '%s': %s", map_file.c_str(), why.c_str());
       throw std::runtime_error(why);
     }
-    if (!updateMap(&why))
+    if (!refreshMap(&why))
     {
       ROS_FATAL("[orchard_planner::PlannerNode] map_file '%s' unusable: %s", map_file.c_str(), why.c_str());
       throw std::runtime_error(why);
@@ -98,9 +100,8 @@ PlannerNode::PlannerNode(ros::NodeHandle nh, ros::NodeHandle private_nh) : nh_(n
   if (!map_on_request_)
     map_sub_ = nh_.subscribe("octomap_binary", 1, &PlannerNode::mapCallback, this);
   plan_srv_ = nh_.advertiseService("plan_path", &PlannerNode::planPath, this);
-  ROS_INFO("[orchard_planner::PlannerNode] %s; frame_id %s, min_rebuild_interval %.1f s, map %s, map topic %s "
-           "(%s), service %s",
-           planner_->config().describe().c_str(), frame_id_.c_str(), min_rebuild_interval_,
+  ROS_INFO("[orchard_planner::PlannerNode] %s; frame_id %s, %s, map %s, map topic %s (%s), service %s",
+           planner_->config().describe().c_str(), frame_id_.c_str(), refresh_.describe().c_str(),
            map_file.empty() ? "(from topic)" : map_file.c_str(), nh_.resolveName("octomap_binary").c_str(),
            map_on_request_ ? "read at each request" : "subscribed", plan_srv_.getService().c_str());
 }
@@ -148,69 +149,74 @@ std::unique_ptr<octomap::OcTree> PlannerNode::takePendingMessage(bool* unchanged
       return tree;
     }
     ++maps_rejected_;
-    ROS_WARN_THROTTLE(5.0, "[orchard_planner::PlannerNode::updateMap] ignoring a malformed map (%zu rejected so far): %s",
+    ROS_WARN_THROTTLE(5.0, "[orchard_planner::PlannerNode::takePendingMessage] ignoring a malformed map (%zu rejected so far): %s",
                       maps_rejected_, error.c_str());
   }
   return nullptr;
 }
 
-void PlannerNode::fetchMapIfDue()
+void PlannerNode::fetchMap()
 {
-  if (!map_on_request_ || (has_map_ && (ros::WallTime::now() - last_rebuild_).toSec() < min_rebuild_interval_))
-    return;
   const std::size_t got = orchard_plumbing::fetchLatched<orchard_msgs::Octomap>(
       nh_, "octomap_binary", map_wait_,
       [this](const orchard_msgs::Octomap::ConstPtr& msg) { mapCallback(msg); });
   if (got == 0 && has_map_)
-    ROS_WARN_THROTTLE(10.0, "[orchard_planner::PlannerNode::fetchMapIfDue] no map on %s within %.1f s: planning on "
+    ROS_WARN_THROTTLE(10.0, "[orchard_planner::PlannerNode::fetchMap] no map on %s within %.1f s: planning on "
                       "the previous one", nh_.resolveName("octomap_binary").c_str(), map_wait_);
 }
 
-bool PlannerNode::updateMap(std::string* why)
+bool PlannerNode::refreshMap(std::string* why)
 {
-  const bool due = !has_map_ || (ros::WallTime::now() - last_rebuild_).toSec() >= min_rebuild_interval_;
-  if (!pending_msgs_.empty() && due)
+  const double start = ros::WallTime::now().toSec();
+  if (refresh_.due(start) || !has_map_)
   {
-    bool unchanged = false;
-    pending_ = takePendingMessage(&unchanged);
-    if (unchanged)
-      ++maps_unchanged_;
-  }
-  if (pending_ && due)
-  {
-    const std::size_t nodes = pending_->size();
-    const std::string error = planner_->setMap(std::move(pending_));
-    pending_.reset();
-    last_rebuild_ = ros::WallTime::now();
-    if (!error.empty())
+    if (map_on_request_ && !pending_)
+      fetchMap();
+    if (!pending_msgs_.empty())
     {
-      ROS_WARN("[orchard_planner::PlannerNode::updateMap] map rejected: %s", error.c_str());
-      if (!has_map_)
-      {
-        *why = "the map is unusable: " + error;
-        return false;
-      }
-      // keep the previous, usable map
+      bool unchanged = false;
+      pending_ = takePendingMessage(&unchanged);
+      if (unchanged)
+        ++maps_unchanged_;
     }
-    else
-    {
-      has_map_ = true;
-      const Box3& b = planner_->bounds();
-      const DistanceMap& d = planner_->distanceMap();
-      ROS_INFO("[orchard_planner::PlannerNode::updateMap] new map: %zu nodes, bounds x [%.2f, %.2f] y [%.2f, %.2f] "
-               "z [%.2f, %.2f] m, distance map %zu cells at %.3f m (coarsening %d) %s in %.2f s; %zu maps received, "
-               "%zu identical to the one in use",
-               nodes, b.min.x, b.max.x, b.min.y, b.max.y, b.min.z, b.max.z, d.cells(), d.resolution(), d.coarsening(),
-               d.lastBuildReused() ? "kept (same obstacles)" : "rebuilt", d.buildSeconds(), maps_received_,
-               maps_unchanged_);
-    }
+    if (pending_)
+      adoptPending();
+    refresh_.recordRead(start, ros::WallTime::now().toSec());
+    if (refresh_.lastCost() > 1.0)
+      ROS_INFO_THROTTLE(60.0, "[orchard_planner::PlannerNode::refreshMap] reading the map took %.1f s: requests plan "
+                        "on it for the next %.0f s (%s)", refresh_.lastCost(), refresh_.interval(),
+                        refresh_.describe().c_str());
   }
   if (!has_map_)
   {
-    *why = "no map received yet on " + nh_.resolveName("octomap_binary");
+    *why = last_map_error_.empty() ? "no map received yet on " + nh_.resolveName("octomap_binary")
+                                   : "the map is unusable: " + last_map_error_;
     return false;
   }
   return true;
+}
+
+void PlannerNode::adoptPending()
+{
+  const std::size_t nodes = pending_->size();
+  const std::string error = planner_->setMap(std::move(pending_));
+  pending_.reset();
+  if (!error.empty())
+  {
+    // The previous, usable map (if any) stays in use.
+    last_map_error_ = error;
+    ROS_WARN("[orchard_planner::PlannerNode::adoptPending] map rejected: %s", error.c_str());
+    return;
+  }
+  has_map_ = true;
+  const Box3& b = planner_->bounds();
+  const DistanceMap& d = planner_->distanceMap();
+  ROS_INFO("[orchard_planner::PlannerNode::adoptPending] new map: %zu nodes, bounds x [%.2f, %.2f] y [%.2f, %.2f] "
+           "z [%.2f, %.2f] m, distance map %zu cells at %.3f m (coarsening %d) %s in %.2f s; %zu maps received, "
+           "%zu identical to the one in use",
+           nodes, b.min.x, b.max.x, b.min.y, b.max.y, b.min.z, b.max.z, d.cells(), d.resolution(), d.coarsening(),
+           d.lastBuildReused() ? "kept (same obstacles)" : "rebuilt", d.buildSeconds(), maps_received_,
+           maps_unchanged_);
 }
 
 bool PlannerNode::planPath(orchard_msgs::PlanPath::Request& req, orchard_msgs::PlanPath::Response& res)
@@ -240,8 +246,7 @@ bool PlannerNode::planPath(orchard_msgs::PlanPath::Request& req, orchard_msgs::P
     return true;
   }
   std::string why;
-  fetchMapIfDue();
-  if (!updateMap(&why))
+  if (!refreshMap(&why))
   {
     res.message = std::string("NO_MAP: ") + why;
     ROS_WARN("[orchard_planner::PlannerNode::planPath] %s", res.message.c_str());
