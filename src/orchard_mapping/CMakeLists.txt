@@ -25,9 +25,13 @@ catkin_package(
 
 include_directories(include ${catkin_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})
 
-# ROS-free core: scouting waypoints, scan insertion, map queries, tree and row localisation.
+# ROS-free core: scouting waypoints, scan insertion, map queries, tree and row localisation (its
+# stages in src/localisation/, behind the private header src/localisation/stages.h).
 add_library(orchard_mapping_core
-  src/scouting.cpp src/scan_insertion.cpp src/map_queries.cpp src/tree_localisation.cpp)
+  src/scouting.cpp src/scan_insertion.cpp src/map_queries.cpp src/tree_localisation.cpp
+  src/localisation/columns.cpp src/localisation/clustering.cpp src/localisation/crown_split.cpp
+  src/localisation/tree_centres.cpp src/localisation/rows.cpp src/localisation/waypoints.cpp)
+target_include_directories(orchard_mapping_core PRIVATE src)
 target_link_libraries(orchard_mapping_core ${OCTOMAP_LIBRARIES})
 
 # ROS layer: cloud conversion and the OctomapServer class shared by node and nodelet.
@@ -81,6 +85,9 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_scan_insertion orchard_mapping_core)
   catkin_add_gtest(test_tree_localisation test/gtest/test_tree_localisation.cpp)
   target_link_libraries(test_tree_localisation orchard_mapping_core)
+  catkin_add_gtest(test_localisation_stages test/gtest/test_localisation_stages.cpp)
+  target_include_directories(test_localisation_stages PRIVATE src)
+  target_link_libraries(test_localisation_stages orchard_mapping_core)
   catkin_add_gtest(test_cloud_conversion test/gtest/test_cloud_conversion.cpp)
   target_link_libraries(test_cloud_conversion orchard_mapping_ros)
   # pytest unit tests and rostests registered: `catkin_make run_tests` runs what `make test` runs.
