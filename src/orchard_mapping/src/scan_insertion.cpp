@@ -260,6 +260,81 @@ bool LocalVoxelSet::reset(const octomap::OcTreeKey& centre, int radius)
   return true;
 }
 
+namespace
+{
+// The points of one scan: n points of 3 floats, point i at xyz[i * stride]; in the sensor frame
+// when transformed by T (then kept only where their map z lies in [min_z, max_z]).
+struct ScanPoints
+{
+  const float* xyz;
+  std::size_t n, stride;
+  const RigidTransform& T;
+  float min_z, max_z;
+};
+
+// Point i of the scan in the map frame into p; false (and counted) when it is skipped.
+template <bool kTransform>
+inline bool mapPoint(const ScanPoints& scan, std::size_t i, float p[3], InsertionStats& stats)
+{
+  const float* q = scan.xyz + i * scan.stride;
+  if (!std::isfinite(q[0] + q[1] + q[2]))  // NaN or Inf in any coordinate
+  {
+    ++stats.nonfinite;
+    return false;
+  }
+  if (kTransform)
+  {
+    const RigidTransform& T = scan.T;
+    p[2] = T.r[6] * q[0] + T.r[7] * q[1] + T.r[8] * q[2] + T.t[2];
+    if (p[2] < scan.min_z || p[2] > scan.max_z)
+    {
+      ++stats.filtered;
+      return false;
+    }
+    p[0] = T.r[0] * q[0] + T.r[1] * q[1] + T.r[2] * q[2] + T.t[0];
+    p[1] = T.r[3] * q[0] + T.r[4] * q[1] + T.r[5] * q[2] + T.t[1];
+  }
+  else
+  {
+    p[0] = q[0];
+    p[1] = q[1];
+    p[2] = q[2];
+  }
+  return true;
+}
+
+// The ray to an occupied voxel goes to the mean of the run of consecutive points that first
+// reached it (closer to octomap_server's rays than the voxel centre).
+struct EndRun
+{
+  bool is_open = false;
+  octomap::point3d sum;
+  std::size_t n = 0;
+
+  void open(const octomap::point3d& first)
+  {
+    is_open = true;
+    sum = first;
+    n = 1;
+  }
+  void extend(const float p[3])
+  {
+    if (is_open)
+    {
+      sum += octomap::point3d(p[0], p[1], p[2]);
+      ++n;
+    }
+  }
+  // Writes the mean over the run's first point (the last of ends).
+  void close(std::vector<octomap::point3d>& ends)
+  {
+    if (is_open)
+      ends.back() = sum * (1.0f / static_cast<float>(n));
+    is_open = false;
+  }
+};
+}  // namespace
+
 // ScanInserter's three phases for one set type (KeySet: any range; LocalVoxelSet: a bitmap of the
 // cube the sensor's max_range reaches, much more cache friendly than hashing every ray step).
 template <class Set>
@@ -269,6 +344,7 @@ struct ScanSets
   Set& far_ends;
   Set& free;
   std::vector<octomap::point3d>& occupied_ends;  // ray target of each occupied key, in insertion order
+  std::vector<KeyUpdate>& updates;
 
   void castRay(const octomap::OcTree& tree, const octomap::point3d& origin, const octomap::OcTreeKey& key_origin,
                const octomap::OcTreeKey& key_end, const octomap::point3d& end, InsertionStats& stats)
@@ -329,55 +405,39 @@ struct ScanSets
     }
   }
 
+  // One scan: its end voxels, one ray per end voxel, then the tree's update.
   template <bool kTransform>
-  void run(octomap::OcTree& tree, const float* xyz, std::size_t n, std::size_t stride, const RigidTransform& T,
-           float min_z, float max_z, const octomap::point3d& origin, const octomap::OcTreeKey& key_origin,
-           double max_range, std::vector<KeyUpdate>& updates, InsertionStats& stats)
+  void run(octomap::OcTree& tree, const ScanPoints& scan, const octomap::point3d& origin,
+           const octomap::OcTreeKey& key_origin, double max_range, InsertionStats& stats)
+  {
+    auto clock = std::chrono::steady_clock::now();
+    collectEndVoxels<kTransform>(tree, scan, origin, max_range, stats);
+    stats.end_voxels = occupied.size() + far_ends.size();
+    stats.seconds_keys = since(clock);
+    castRays(tree, origin, key_origin, stats);
+    stats.seconds_rays = since(clock);
+    applyUpdates(tree, stats);
+    stats.seconds_update = since(clock);
+  }
+
+  // End voxels: occupied (point within range) or far (ray clipped at max_range).
+  template <bool kTransform>
+  void collectEndVoxels(const octomap::OcTree& tree, const ScanPoints& scan, const octomap::point3d& origin,
+                        double max_range, InsertionStats& stats)
   {
     const bool limited = max_range > 0.0;
     const float max_range_sq = static_cast<float>(max_range * max_range);
-
-    // 1. End voxels: occupied (point within range) or far (ray clipped at max_range).
-    auto clock = std::chrono::steady_clock::now();
     const double inv_res = 1.0 / tree.getResolution();
     octomap::OcTreeKey key, last(0, 0, 0);
     bool have_last = false;
     occupied_ends.clear();
-    bool run_open = false;
-    octomap::point3d run_sum;
-    std::size_t run_n = 0;
-    auto closeRun = [&]() {
-      if (run_open)
-        occupied_ends.back() = run_sum * (1.0f / static_cast<float>(run_n));
-      run_open = false;
-    };
+    EndRun run;
     const float ox = origin.x(), oy = origin.y(), oz = origin.z();
-    for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t i = 0; i < scan.n; ++i)
     {
-      const float* q = xyz + i * stride;
-      if (!std::isfinite(q[0] + q[1] + q[2]))  // NaN or Inf in any coordinate
-      {
-        ++stats.nonfinite;
-        continue;
-      }
       float p[3];
-      if (kTransform)
-      {
-        p[2] = T.r[6] * q[0] + T.r[7] * q[1] + T.r[8] * q[2] + T.t[2];
-        if (p[2] < min_z || p[2] > max_z)
-        {
-          ++stats.filtered;
-          continue;
-        }
-        p[0] = T.r[0] * q[0] + T.r[1] * q[1] + T.r[2] * q[2] + T.t[0];
-        p[1] = T.r[3] * q[0] + T.r[4] * q[1] + T.r[5] * q[2] + T.t[1];
-      }
-      else
-      {
-        p[0] = q[0];
-        p[1] = q[1];
-        p[2] = q[2];
-      }
+      if (!mapPoint<kTransform>(scan, i, p, stats))
+        continue;
       const float dx = p[0] - ox, dy = p[1] - oy, dz = p[2] - oz;
       const float d2 = dx * dx + dy * dy + dz * dz;
       if (limited && d2 > max_range_sq)
@@ -399,31 +459,25 @@ struct ScanSets
       }
       if (have_last && key == last)
       {
-        // Neighbouring pixels mostly end in the same voxel: one ray, to the mean of the run of
-        // points that first reached the voxel (closer to octomap_server's rays than its centre).
-        if (run_open)
-        {
-          run_sum += octomap::point3d(p[0], p[1], p[2]);
-          ++run_n;
-        }
+        run.extend(p);  // neighbouring pixels mostly end in the same voxel: one ray
         continue;
       }
-      closeRun();
+      run.close(occupied_ends);
       last = key;
       have_last = true;
       if (occupied.insert(key))
       {
         occupied_ends.push_back(octomap::point3d(p[0], p[1], p[2]));
-        run_open = true;
-        run_sum = occupied_ends.back();
-        run_n = 1;
+        run.open(occupied_ends.back());
       }
     }
-    closeRun();
-    stats.end_voxels = occupied.size() + far_ends.size();
-    stats.seconds_keys = since(clock);
+    run.close(occupied_ends);
+  }
 
-    // 2. One ray per end voxel.
+  // One ray per end voxel.
+  void castRays(const octomap::OcTree& tree, const octomap::point3d& origin, const octomap::OcTreeKey& key_origin,
+                InsertionStats& stats)
+  {
     for (std::size_t i = 0; i < occupied.keys().size(); ++i)
     {
       const octomap::OcTreeKey k = KeySet::unpack(occupied.keys()[i]);
@@ -434,9 +488,11 @@ struct ScanSets
       const octomap::OcTreeKey k = KeySet::unpack(packed);
       castRay(tree, origin, key_origin, k, tree.keyToCoord(k), stats);
     }
-    stats.seconds_rays = since(clock);
+  }
 
-    // 3. Updates: misses for free voxels not seen occupied in this scan, hits for occupied ones.
+  // Misses for free voxels not seen occupied in this scan, hits for occupied ones.
+  void applyUpdates(octomap::OcTree& tree, InsertionStats& stats)
+  {
     const float hit = tree.getProbHitLog(), miss = tree.getProbMissLog();
     updates.clear();
     updates.reserve(free.size() + occupied.size());
@@ -451,7 +507,6 @@ struct ScanSets
       updates.push_back(KeyUpdate{ mortonCode(KeySet::unpack(packed)), hit });
     stats.occupied_keys = occupied.size();
     batchUpdate(tree, updates);
-    stats.seconds_update = since(clock);
   }
 };
 
@@ -496,20 +551,21 @@ InsertionStats ScanInserter::insertImpl(octomap::OcTree& tree, const float* xyz,
   // Every voxel of a scan lies within max_range (plus the half diagonal of the end voxel) of the
   // origin: with a limited range, bitmaps of that cube replace the hash sets.
   const double max_range = config_.max_range;
+  const ScanPoints scan{ xyz, n, stride, T, min_z, max_z };
   const int radius = max_range > 0.0 ? static_cast<int>(std::ceil(max_range / tree.getResolution())) + 2 : 0;
   if (max_range > 0.0 && local_occupied_.reset(key_origin, radius) && local_far_.reset(key_origin, radius) &&
       local_free_.reset(key_origin, radius))
   {
-    ScanSets<LocalVoxelSet> sets{ local_occupied_, local_far_, local_free_, occupied_ends_ };
-    sets.run<kTransform>(tree, xyz, n, stride, T, min_z, max_z, origin, key_origin, max_range, updates_, stats);
+    ScanSets<LocalVoxelSet> sets{ local_occupied_, local_far_, local_free_, occupied_ends_, updates_ };
+    sets.run<kTransform>(tree, scan, origin, key_origin, max_range, stats);
   }
   else
   {
     occupied_.clear();
     far_ends_.clear();
     free_.clear();
-    ScanSets<KeySet> sets{ occupied_, far_ends_, free_, occupied_ends_ };
-    sets.run<kTransform>(tree, xyz, n, stride, T, min_z, max_z, origin, key_origin, max_range, updates_, stats);
+    ScanSets<KeySet> sets{ occupied_, far_ends_, free_, occupied_ends_, updates_ };
+    sets.run<kTransform>(tree, scan, origin, key_origin, max_range, stats);
   }
   return stats;
 }
