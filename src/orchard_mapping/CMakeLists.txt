@@ -25,10 +25,11 @@ catkin_package(
 
 include_directories(include ${catkin_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})
 
-# ROS-free core: scouting waypoints, scan insertion, map queries, tree and row localisation (its
+# ROS-free core: scouting waypoints, scan insertion, map queries, the mapping node's cloud
+# counters, tree and row localisation (its
 # stages in src/localisation/, behind the private header src/localisation/stages.h).
 add_library(orchard_mapping_core
-  src/scouting.cpp src/scan_insertion.cpp src/map_queries.cpp src/tree_localisation.cpp
+  src/scouting.cpp src/scan_insertion.cpp src/map_queries.cpp src/cloud_tally.cpp src/tree_localisation.cpp
   src/localisation/columns.cpp src/localisation/clustering.cpp src/localisation/crown_split.cpp
   src/localisation/tree_centres.cpp src/localisation/rows.cpp src/localisation/waypoints.cpp)
 target_include_directories(orchard_mapping_core PRIVATE src)
@@ -90,6 +91,8 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_localisation_stages orchard_mapping_core)
   catkin_add_gtest(test_cloud_conversion test/gtest/test_cloud_conversion.cpp)
   target_link_libraries(test_cloud_conversion orchard_mapping_ros)
+  catkin_add_gtest(test_cloud_tally test/gtest/test_cloud_tally.cpp)
+  target_link_libraries(test_cloud_tally orchard_mapping_core)
   # pytest unit tests and rostests registered: `catkin_make run_tests` runs what `make test` runs.
   orchard_add_pytest(test/unit)
   find_package(rostest REQUIRED)

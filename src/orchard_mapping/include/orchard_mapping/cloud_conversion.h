@@ -1,6 +1,7 @@
 // sensor_msgs/PointCloud2 -> points in the map frame, after orchard_plumbing's check of the
-// message. Written once here for every node of the package; no master needed, so the gtests
-// exercise it directly.
+// message, and a cloud's insertion into the map with the sensor pose of a transform message.
+// Written once here for every node of the package; no master needed, so the gtests exercise it
+// directly.
 #pragma once
 
 #include <cstddef>
@@ -8,9 +9,11 @@
 #include <string>
 #include <vector>
 
+#include <geometry_msgs/Transform.h>
+#include <octomap/OcTree.h>
 #include <sensor_msgs/PointCloud2.h>
 
-#include "orchard_mapping/scan_insertion.h"  // RigidTransform
+#include "orchard_mapping/scan_insertion.h"  // RigidTransform, ScanInserter
 
 namespace orchard_mapping
 {
@@ -38,5 +41,17 @@ bool denseFloatXYZ(const sensor_msgs::PointCloud2& cloud, const float** xyz, std
 /// finite point).
 std::string cloudToMap(const sensor_msgs::PointCloud2& cloud, const RigidTransform& T_map_sensor,
                        const CloudFilter& filter, std::vector<float>* xyz, CloudStats* stats);
+
+/// T_map_sensor of a transform message, in floats. False and *why for a zero or non-finite
+/// rotation (orchard_plumbing::rotationMatrix).
+bool toRigidTransform(const geometry_msgs::Transform& transform, RigidTransform* T_map_sensor, std::string* why);
+
+/// Inserts a cloud that passed orchard_plumbing::checkCloud into the tree: read in place when its
+/// x, y, z are dense floats (denseFloatXYZ), else converted by cloudToMap into *buffer first.
+/// Returns "" or the reason nothing was inserted (no finite point, or cloudToMap's); *kept =
+/// the points inserted (finite, inside the z filter).
+std::string insertCloud(const sensor_msgs::PointCloud2& cloud, const RigidTransform& T_map_sensor,
+                        const CloudFilter& filter, ScanInserter* inserter, octomap::OcTree* tree,
+                        std::vector<float>* buffer, std::size_t* kept);
 
 }  // namespace orchard_mapping

@@ -23,6 +23,8 @@
 #include <orchard_msgs/ResetMap.h>
 #include <orchard_msgs/SaveMap.h>
 
+#include "orchard_mapping/cloud_conversion.h"
+#include "orchard_mapping/cloud_tally.h"
 #include "orchard_mapping/map_queries.h"
 #include "orchard_mapping/scan_insertion.h"
 
@@ -64,17 +66,15 @@ public:
   OctomapServer(ros::NodeHandle nh, ros::NodeHandle private_nh);
 
   /// Counters of what the node did since it started.
-  struct Counters
-  {
-    std::size_t clouds_inserted = 0, clouds_dropped_malformed = 0, clouds_dropped_tf = 0;
-    std::size_t clouds_without_points = 0;  // well formed, every point NaN (nothing within range)
-    std::size_t points_inserted = 0;
-    double insert_seconds = 0.0;  // insertion (conversion + ray casting + update) wall time
-  };
-  const Counters& counters() const { return counters_; }
+  using Counters = CloudCounters;
+  const Counters& counters() const { return tally_.counters(); }
 
 private:
   void cloudCallback(const sensor_msgs::PointCloud2::ConstPtr& cloud);
+  /// T_map_sensor at the cloud's stamp; false (counted and logged) when tf has none usable.
+  bool sensorPose(const sensor_msgs::PointCloud2& cloud, RigidTransform* T_map_sensor);
+  /// Counts and logs (throttled) a cloud that was not inserted.
+  void reportSkipped(const sensor_msgs::PointCloud2& cloud, CloudOutcome outcome, const std::string& why);
   void publishTimer(const ros::TimerEvent&);
   /// The map's published forms; a latched one no one subscribes to is built when one connects.
   enum MapProduct { kBinary = 0, kCenters, kMarkers, kProjected, kProductCount };
@@ -115,11 +115,9 @@ private:
   bool map_changed_ = true;
   ros::Time products_stamp_;  // the stamp of the map's last publication
   bool stale_[kProductCount] = {false, false, false, false};  // latched, changed, not yet sent
-  std::vector<float> xyz_;
-  Counters counters_;
-  ros::WallTime last_summary_;
-  std::size_t summary_clouds_ = 0;
-  double summary_seconds_ = 0.0;
+  CloudFilter cloud_filter_;  // pointcloud_min_z / max_z
+  std::vector<float> xyz_;     // converted points of a cloud not readable in place
+  CloudTally tally_;
 };
 
 }  // namespace orchard_mapping

@@ -6,7 +6,10 @@
 #include <cstring>
 #include <sstream>
 
+#include <tf2/LinearMath/Matrix3x3.h>
+
 #include <orchard_plumbing/cloud_check.h>
+#include <orchard_plumbing/rotation.h>
 
 namespace orchard_mapping
 {
@@ -101,6 +104,47 @@ std::string cloudToMap(const sensor_msgs::PointCloud2& cloud, const RigidTransfo
     return s.str();
   }
   return "";
+}
+
+bool toRigidTransform(const geometry_msgs::Transform& transform, RigidTransform* T, std::string* why)
+{
+  tf2::Matrix3x3 R;
+  if (!orchard_plumbing::rotationMatrix(transform.rotation, &R, why))
+    return false;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      T->r[3 * i + j] = static_cast<float>(R[i][j]);
+  T->t[0] = static_cast<float>(transform.translation.x);
+  T->t[1] = static_cast<float>(transform.translation.y);
+  T->t[2] = static_cast<float>(transform.translation.z);
+  return true;
+}
+
+std::string insertCloud(const sensor_msgs::PointCloud2& cloud, const RigidTransform& T, const CloudFilter& filter,
+                        ScanInserter* inserter, octomap::OcTree* tree, std::vector<float>* buffer, std::size_t* kept)
+{
+  const float* data = nullptr;
+  std::size_t stride = 0;
+  if (denseFloatXYZ(cloud, &data, &stride))
+  {
+    // The usual case (realsense-ros, the simulator): read the floats in place, one pass.
+    const float min_z = static_cast<float>(std::max(filter.min_z, -1e30));
+    const float max_z = static_cast<float>(std::min(filter.max_z, 1e30));
+    const std::size_t n = std::size_t(cloud.width) * cloud.height;
+    InsertionStats is;
+    if (n > 0)
+      is = inserter->insert(*tree, data, n, stride, T, min_z, max_z);
+    *kept = is.points - is.nonfinite - is.filtered;
+    if (is.nonfinite == is.points)
+      return "no finite point among " + std::to_string(is.points) + " (every point is NaN or Inf)";
+    return "";
+  }
+  CloudStats cs;
+  const std::string why = cloudToMap(cloud, T, filter, buffer, &cs);
+  if (why.empty())
+    inserter->insert(*tree, buffer->data(), buffer->size() / 3, 3, octomap::point3d(T.t[0], T.t[1], T.t[2]));
+  *kept = cs.kept;
+  return why;
 }
 
 }  // namespace orchard_mapping

@@ -10,12 +10,10 @@
 #include <orchard_msgs/Octomap.h>
 #include <sensor_msgs/point_cloud2_iterator.h>
 #include <tf2/exceptions.h>
-#include <tf2/LinearMath/Matrix3x3.h>
 #include <visualization_msgs/MarkerArray.h>
 
 #include <orchard_plumbing/cloud_check.h>
 #include <orchard_plumbing/params.h>
-#include <orchard_plumbing/rotation.h>
 
 #include "orchard_mapping/cloud_conversion.h"
 
@@ -132,6 +130,8 @@ OctomapServer::OctomapServer(ros::NodeHandle nh, ros::NodeHandle private_nh)
   InsertionConfig ic;
   ic.max_range = config_.max_range;
   inserter_ = ScanInserter(ic);
+  cloud_filter_.min_z = config_.pointcloud_min_z;
+  cloud_filter_.max_z = config_.pointcloud_max_z;
   if (!config_.map_file.empty())
   {
     std::string why;
@@ -153,7 +153,7 @@ OctomapServer::OctomapServer(ros::NodeHandle nh, ros::NodeHandle private_nh)
   clear_srv_ = pnh_.advertiseService("clear_bbx", &OctomapServer::clearBbx, this);
   if (config_.publish_period > 0.0)
     publish_timer_ = nh_.createTimer(ros::Duration(config_.publish_period), &OctomapServer::publishTimer, this);
-  last_summary_ = ros::WallTime::now();
+  tally_.start(ros::WallTime::now().toSec());
 
   ROS_INFO("[orchard_mapping::OctomapServer] frame_id %s, resolution %.3f m, max_range %.2f m, hit %.2f, miss "
            "%.2f, clamping [%.2f, %.2f], pointcloud z [%g, %g], occupancy z [%g, %g], filter_speckles %d, latch "
@@ -218,125 +218,87 @@ bool OctomapServer::loadMap(const std::string& filename, std::string* error)
 void OctomapServer::cloudCallback(const sensor_msgs::PointCloud2::ConstPtr& cloud)
 {
   const ros::WallTime start = ros::WallTime::now();
-  geometry_msgs::TransformStamped T;
-  try
-  {
-    T = tf_buffer_.lookupTransform(config_.frame_id, cloud->header.frame_id, cloud->header.stamp,
-                                   ros::Duration(config_.tf_timeout));
-  }
-  catch (const tf2::LookupException& e)
-  {
-    ++counters_.clouds_dropped_tf;
-    ROS_WARN_THROTTLE(5.0, "[orchard_mapping::OctomapServer::cloudCallback] cloud dropped, no transform %s <- %s: "
-                           "%s (%zu dropped so far)", config_.frame_id.c_str(), cloud->header.frame_id.c_str(),
-                      e.what(), counters_.clouds_dropped_tf);
-    return;
-  }
-  catch (const tf2::ExtrapolationException& e)
-  {
-    ++counters_.clouds_dropped_tf;
-    ROS_WARN_THROTTLE(5.0, "[orchard_mapping::OctomapServer::cloudCallback] cloud dropped, transform not available "
-                           "at the cloud's stamp: %s (%zu dropped so far)", e.what(), counters_.clouds_dropped_tf);
-    return;
-  }
-  catch (const tf2::TransformException& e)  // connectivity, timeout, invalid argument
-  {
-    ++counters_.clouds_dropped_tf;
-    ROS_WARN_THROTTLE(5.0, "[orchard_mapping::OctomapServer::cloudCallback] cloud dropped, tf: %s (%zu dropped so "
-                           "far)", e.what(), counters_.clouds_dropped_tf);
-    return;
-  }
-
   RigidTransform T_map_sensor;
-  tf2::Matrix3x3 R;
-  std::string bad_rotation;
-  if (!orchard_plumbing::rotationMatrix(T.transform.rotation, &R, &bad_rotation))
-  {
-    ++counters_.clouds_dropped_tf;
-    ROS_WARN_THROTTLE(5.0, "[orchard_mapping::OctomapServer::cloudCallback] cloud dropped, transform %s <- %s: %s "
-                           "(%zu dropped so far)", config_.frame_id.c_str(), cloud->header.frame_id.c_str(),
-                      bad_rotation.c_str(), counters_.clouds_dropped_tf);
+  if (!sensorPose(*cloud, &T_map_sensor))
     return;
-  }
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      T_map_sensor.r[3 * i + j] = static_cast<float>(R[i][j]);
-  T_map_sensor.t[0] = static_cast<float>(T.transform.translation.x);
-  T_map_sensor.t[1] = static_cast<float>(T.transform.translation.y);
-  T_map_sensor.t[2] = static_cast<float>(T.transform.translation.z);
-
   std::string why = orchard_plumbing::checkCloud(*cloud);
   std::size_t kept = 0;
   if (why.empty())
   {
-    const float min_z = static_cast<float>(std::max(config_.pointcloud_min_z, -1e30));
-    const float max_z = static_cast<float>(std::min(config_.pointcloud_max_z, 1e30));
-    const float* data = nullptr;
-    std::size_t stride = 0;
     std::lock_guard<std::mutex> lock(mutex_);
-    InsertionStats is;
-    if (denseFloatXYZ(*cloud, &data, &stride))
-    {
-      // The usual case (realsense-ros, the simulator): read the floats in place, one pass.
-      if (std::size_t(cloud->width) * cloud->height > 0)
-        is = inserter_.insert(*tree_, data, std::size_t(cloud->width) * cloud->height, stride, T_map_sensor, min_z,
-                              max_z);
-      if (is.nonfinite == is.points)
-        why = "no finite point among " + std::to_string(is.points) + " (every point is NaN or Inf)";
-      kept = is.points - is.nonfinite - is.filtered;
-    }
-    else
-    {
-      CloudFilter filter;
-      filter.min_z = config_.pointcloud_min_z;
-      filter.max_z = config_.pointcloud_max_z;
-      CloudStats cs;
-      why = cloudToMap(*cloud, T_map_sensor, filter, &xyz_, &cs);
-      if (why.empty())
-        inserter_.insert(*tree_, xyz_.data(), xyz_.size() / 3, 3,
-                         octomap::point3d(T_map_sensor.t[0], T_map_sensor.t[1], T_map_sensor.t[2]));
-      kept = cs.kept;
-    }
+    why = insertCloud(*cloud, T_map_sensor, cloud_filter_, &inserter_, tree_.get(), &xyz_, &kept);
     map_changed_ = true;
   }
-  if (why.rfind("no finite point", 0) == 0)
+  const CloudOutcome outcome = insertionOutcome(why);
+  if (outcome != CloudOutcome::kInserted)
   {
-    // Well formed but nothing within the camera's range (NaN = no depth): nothing to insert.
-    ++counters_.clouds_without_points;
-    ROS_WARN_THROTTLE(30.0, "[orchard_mapping::OctomapServer::cloudCallback] cloud skipped (frame '%s', stamp "
-                            "%.3f): %s (%zu such clouds so far)", cloud->header.frame_id.c_str(),
-                      cloud->header.stamp.toSec(), why.c_str(), counters_.clouds_without_points);
-    return;
-  }
-  if (!why.empty())
-  {
-    ++counters_.clouds_dropped_malformed;
-    ROS_ERROR_THROTTLE(5.0, "[orchard_mapping::OctomapServer::cloudCallback] malformed cloud skipped (frame '%s', "
-                            "stamp %.3f): %s (%zu skipped so far)", cloud->header.frame_id.c_str(),
-                       cloud->header.stamp.toSec(), why.c_str(), counters_.clouds_dropped_malformed);
+    reportSkipped(*cloud, outcome, why);
     return;
   }
   const double seconds = (ros::WallTime::now() - start).toSec();
-  ++counters_.clouds_inserted;
-  counters_.points_inserted += kept;
-  counters_.insert_seconds += seconds;
-  ++summary_clouds_;
-  summary_seconds_ += seconds;
-  const ros::WallTime now = ros::WallTime::now();
-  if ((now - last_summary_).toSec() >= 30.0)
-  {
-    ROS_INFO("[orchard_mapping::OctomapServer] %zu clouds in the last %.0f s, %.1f ms each (tf + conversion + "
-             "insertion); %zu inserted, %zu malformed, %zu without tf, %zu without a valid point since start; %zu "
-             "nodes",
-             summary_clouds_, (now - last_summary_).toSec(), 1e3 * summary_seconds_ / summary_clouds_,
-             counters_.clouds_inserted, counters_.clouds_dropped_malformed, counters_.clouds_dropped_tf,
-             counters_.clouds_without_points, tree_->size());
-    last_summary_ = now;
-    summary_clouds_ = 0;
-    summary_seconds_ = 0.0;
-  }
+  const double now = ros::WallTime::now().toSec();
+  if (tally_.inserted(kept, seconds, now))
+    ROS_INFO("[orchard_mapping::OctomapServer] %s", tally_.takeSummary(now, tree_->size()).c_str());
   if (config_.publish_period <= 0.0)
     publishAll(cloud->header.stamp);
+}
+
+bool OctomapServer::sensorPose(const sensor_msgs::PointCloud2& cloud, RigidTransform* T_map_sensor)
+{
+  geometry_msgs::TransformStamped T;
+  try
+  {
+    T = tf_buffer_.lookupTransform(config_.frame_id, cloud.header.frame_id, cloud.header.stamp,
+                                   ros::Duration(config_.tf_timeout));
+  }
+  catch (const tf2::LookupException& e)
+  {
+    const std::size_t dropped = tally_.dropped(CloudOutcome::kNoTransform);
+    ROS_WARN_THROTTLE(5.0, "[orchard_mapping::OctomapServer::cloudCallback] cloud dropped, no transform %s <- %s: "
+                           "%s (%zu dropped so far)", config_.frame_id.c_str(), cloud.header.frame_id.c_str(),
+                      e.what(), dropped);
+    return false;
+  }
+  catch (const tf2::ExtrapolationException& e)
+  {
+    const std::size_t dropped = tally_.dropped(CloudOutcome::kNoTransform);
+    ROS_WARN_THROTTLE(5.0, "[orchard_mapping::OctomapServer::cloudCallback] cloud dropped, transform not available "
+                           "at the cloud's stamp: %s (%zu dropped so far)", e.what(), dropped);
+    return false;
+  }
+  catch (const tf2::TransformException& e)  // connectivity, timeout, invalid argument
+  {
+    const std::size_t dropped = tally_.dropped(CloudOutcome::kNoTransform);
+    ROS_WARN_THROTTLE(5.0, "[orchard_mapping::OctomapServer::cloudCallback] cloud dropped, tf: %s (%zu dropped so "
+                           "far)", e.what(), dropped);
+    return false;
+  }
+  std::string bad_rotation;
+  if (!toRigidTransform(T.transform, T_map_sensor, &bad_rotation))
+  {
+    const std::size_t dropped = tally_.dropped(CloudOutcome::kNoTransform);
+    ROS_WARN_THROTTLE(5.0, "[orchard_mapping::OctomapServer::cloudCallback] cloud dropped, transform %s <- %s: %s "
+                           "(%zu dropped so far)", config_.frame_id.c_str(), cloud.header.frame_id.c_str(),
+                      bad_rotation.c_str(), dropped);
+    return false;
+  }
+  return true;
+}
+
+void OctomapServer::reportSkipped(const sensor_msgs::PointCloud2& cloud, CloudOutcome outcome, const std::string& why)
+{
+  const std::size_t skipped = tally_.dropped(outcome);
+  if (outcome == CloudOutcome::kWithoutPoints)
+  {
+    // Well formed but nothing within the camera's range (NaN = no depth): nothing to insert.
+    ROS_WARN_THROTTLE(30.0, "[orchard_mapping::OctomapServer::cloudCallback] cloud skipped (frame '%s', stamp "
+                            "%.3f): %s (%zu such clouds so far)", cloud.header.frame_id.c_str(),
+                      cloud.header.stamp.toSec(), why.c_str(), skipped);
+    return;
+  }
+  ROS_ERROR_THROTTLE(5.0, "[orchard_mapping::OctomapServer::cloudCallback] malformed cloud skipped (frame '%s', "
+                          "stamp %.3f): %s (%zu skipped so far)", cloud.header.frame_id.c_str(),
+                     cloud.header.stamp.toSec(), why.c_str(), skipped);
 }
 
 void OctomapServer::publishTimer(const ros::TimerEvent&)
