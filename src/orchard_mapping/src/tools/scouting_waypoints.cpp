@@ -7,7 +7,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <set>
 #include <string>
+#include <vector>
 
 #include "orchard_mapping/scouting.h"
 
@@ -33,21 +35,52 @@ bool parseDouble(const char* text, double* out)
   *out = std::strtod(text, &end);
   return end && *end == '\0' && end != text;
 }
-}  // namespace
 
-int main(int argc, char** argv)
+struct Options
 {
   orchard_mapping::ScoutingField field;
   orchard_mapping::ScoutingConfig config;
-  orchard_mapping::FieldPose pose;
+  orchard_mapping::FieldPose pose;  // yaw in rad, from --yaw in degrees
+  bool csv = false;
+};
+
+// The value a numeric option sets; null for an unknown option.
+double* optionField(const std::string& a, Options* o, double* yaw_deg)
+{
+  if (a == "--length")
+    return &o->field.length;
+  if (a == "--width")
+    return &o->field.width;
+  if (a == "--tallest")
+    return &o->field.tallest_tree;
+  if (a == "--fov")
+    return &o->config.fov_horizontal_deg;
+  if (a == "--gimbal")
+    return &o->config.gimbal_angle_deg;
+  if (a == "--clearance")
+    return &o->config.clearance;
+  if (a == "--margin")
+    return &o->config.margin;
+  if (a == "--origin-x")
+    return &o->pose.x;
+  if (a == "--origin-y")
+    return &o->pose.y;
+  if (a == "--yaw")
+    return yaw_deg;
+  return nullptr;
+}
+
+// The exit code when the program ends here (help, a bad argument), else -1.
+int parseArguments(int argc, char** argv, Options* options)
+{
   double yaw_deg = 0.0;
-  bool csv = false, have_length = false, have_width = false, have_tallest = false;
+  std::set<std::string> given;
   for (int i = 1; i < argc; ++i)
   {
     const std::string a = argv[i];
     if (a == "--csv")
     {
-      csv = true;
+      options->csv = true;
       continue;
     }
     if (a == "-h" || a == "--help")
@@ -67,38 +100,29 @@ int main(int argc, char** argv)
       std::fprintf(stderr, "scouting_waypoints: %s: '%s' is not a number\n", a.c_str(), argv[i]);
       return 2;
     }
-    if (a == "--length") { field.length = v; have_length = true; }
-    else if (a == "--width") { field.width = v; have_width = true; }
-    else if (a == "--tallest") { field.tallest_tree = v; have_tallest = true; }
-    else if (a == "--fov") config.fov_horizontal_deg = v;
-    else if (a == "--gimbal") config.gimbal_angle_deg = v;
-    else if (a == "--clearance") config.clearance = v;
-    else if (a == "--margin") config.margin = v;
-    else if (a == "--origin-x") pose.x = v;
-    else if (a == "--origin-y") pose.y = v;
-    else if (a == "--yaw") yaw_deg = v;
-    else
+    double* field = optionField(a, options, &yaw_deg);
+    if (field == nullptr)
     {
       std::fprintf(stderr, "scouting_waypoints: unknown option %s\n", a.c_str());
       usage();
       return 2;
     }
+    *field = v;
+    given.insert(a);
   }
-  if (!have_length || !have_width || !have_tallest)
+  if (!given.count("--length") || !given.count("--width") || !given.count("--tallest"))
   {
     std::fprintf(stderr, "scouting_waypoints: --length, --width and --tallest are required\n");
     usage();
     return 2;
   }
-  pose.yaw = yaw_deg * M_PI / 180.0;
-  orchard_mapping::ScoutingPlan plan;
-  const std::string error = orchard_mapping::planScouting(field, config, &plan);
-  if (!error.empty())
-  {
-    std::fprintf(stderr, "scouting_waypoints: %s\n", error.c_str());
-    return 2;
-  }
-  const auto waypoints = orchard_mapping::toMap(plan.waypoints, pose);
+  options->pose.yaw = yaw_deg * M_PI / 180.0;
+  return -1;
+}
+
+void printWaypoints(const orchard_mapping::ScoutingPlan& plan, const std::vector<orchard_mapping::ScoutingWaypoint>& waypoints,
+                    bool csv)
+{
   if (!csv)
   {
     std::printf("# step length SL = %.4f m (eq. 1), altitude h_d = %.3f m, %zu lines x %zu = %zu waypoints, "
@@ -115,5 +139,22 @@ int main(int argc, char** argv)
       std::printf("%zu %.4f %.4f %.4f %.3f %.3f\n", i, w.x, w.y, w.z, w.yaw * 180.0 / M_PI,
                   w.gimbal_pitch * 180.0 / M_PI);
   }
+}
+}  // namespace
+
+int main(int argc, char** argv)
+{
+  Options options;
+  const int exit_code = parseArguments(argc, argv, &options);
+  if (exit_code >= 0)
+    return exit_code;
+  orchard_mapping::ScoutingPlan plan;
+  const std::string error = orchard_mapping::planScouting(options.field, options.config, &plan);
+  if (!error.empty())
+  {
+    std::fprintf(stderr, "scouting_waypoints: %s\n", error.c_str());
+    return 2;
+  }
+  printWaypoints(plan, orchard_mapping::toMap(plan.waypoints, options.pose), options.csv);
   return 0;
 }
