@@ -26,7 +26,7 @@ include_directories(SYSTEM ${OCTOMAP_INCLUDE_DIRS} ${OMPL_INCLUDE_DIRS})
 # ROS-free core: config, distance map, OMPL planner, tour ordering, map (de)serialisation,
 # synthetic maps.
 add_library(orchard_planner_core
-  src/clearance_grid.cpp src/distance_map.cpp src/map_io.cpp src/map_refresh.cpp src/planner.cpp src/planner_config.cpp src/synthetic_map.cpp
+  src/clearance_grid.cpp src/distance_map.cpp src/map_refresh.cpp src/planner.cpp src/planner_config.cpp src/synthetic_map.cpp
   src/tour.cpp)
 target_link_libraries(orchard_planner_core ${OMPL_LIBRARIES} ${OCTOMAP_LIBRARIES})
 
@@ -59,7 +59,7 @@ if(CATKIN_ENABLE_TESTING)
   # One gtest binary for the core (no ROS master), one for the message converters.
   catkin_add_gtest(test_planner_core
     test/gtest/test_distance_map.cpp test/gtest/test_planner.cpp test/gtest/test_tour.cpp
-    test/gtest/test_map_io.cpp test/gtest/test_map_refresh.cpp test/gtest/main.cpp)
+    test/gtest/test_map_refresh.cpp test/gtest/main.cpp)
   target_link_libraries(test_planner_core orchard_planner_core)
   catkin_add_gtest(test_planner_conversions test/gtest/test_conversions.cpp)
   target_link_libraries(test_planner_conversions orchard_planner_ros)

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
+#include <stdexcept>
 
 namespace orchard_mapping
 {
@@ -23,6 +25,31 @@ bool isSpeckle(const octomap::OcTree& tree, const octomap::OcTreeKey& key)
       }
   return true;
 }
+
+namespace
+{
+// How many of a pruned leaf's n layers of voxels have their centre within [min_z, max_z].
+std::size_t layersWithin(double z0, double res, int n, const CenterOptions& options)
+{
+  std::size_t layers = 0;
+  for (int k = 0; k < n; ++k)
+    if (z0 + k * res >= options.min_z && z0 + k * res <= options.max_z)
+      ++layers;
+  return layers;
+}
+
+void refuseOverBudget(std::size_t have, std::size_t layers, int n, double x, double y, double z, double size,
+                      std::size_t max_centers)
+{
+  const double more = static_cast<double>(layers) * n * n;
+  if (static_cast<double>(have) + more <= static_cast<double>(max_centers))
+    return;
+  std::ostringstream s;
+  s << "the map's occupied voxels exceed " << max_centers << " centres: a pruned occupied leaf " << size
+    << " m a side at (" << x << ", " << y << ", " << z << ") alone stands for " << more << " voxels";
+  throw std::length_error(s.str());
+}
+}  // namespace
 
 std::vector<Point3> occupiedCenters(const octomap::OcTree& tree, const CenterOptions& options)
 {
@@ -49,6 +76,8 @@ std::vector<Point3> occupiedCenters(const octomap::OcTree& tree, const CenterOpt
     const double half = 0.5 * it.getSize();
     const double x0 = it.getX() - half + 0.5 * res, y0 = it.getY() - half + 0.5 * res,
                  z0 = it.getZ() - half + 0.5 * res;
+    refuseOverBudget(out.size(), layersWithin(z0, res, n, options), n, it.getX(), it.getY(), it.getZ(),
+                     it.getSize(), options.max_centers);
     for (int k = 0; k < n; ++k)
     {
       const double z = z0 + k * res;

@@ -3,6 +3,7 @@
 // (octomap_server's /projected_map), octomap_server's height colour map, and box clearing.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -23,13 +24,17 @@ struct CenterOptions
   double max_z = std::numeric_limits<double>::max();
   bool filter_speckles = false;  ///< drop full-depth occupied voxels with no occupied 26-neighbour
   bool at_resolution = true;     ///< a pruned (coarser) occupied leaf gives all its voxel centres
+  /// Most centres returned (24 bytes each): a pruned leaf near the root stands for up to 2^45.
+  std::size_t max_centers = kMaxCenters;
+  static constexpr std::size_t kMaxCenters = 50000000;  // 1.2 GB; a 10 x 30 tree orchard has 0.74 M
 };
 
 /// A voxel with no occupied voxel among its 26 neighbours (octomap_server's isSpeckleNode).
 bool isSpeckle(const octomap::OcTree& tree, const octomap::OcTreeKey& key);
 
 /// Centres of the occupied leaves; with at_resolution, pruned leaves are split into the centres
-/// of the full-resolution voxels they stand for.
+/// of the full-resolution voxels they stand for. Throws std::length_error, naming the leaf, before
+/// it would return more than options.max_centers.
 std::vector<Point3> occupiedCenters(const octomap::OcTree& tree, const CenterOptions& options);
 
 /// A 2D occupancy grid (nav_msgs/OccupancyGrid's data layout: row-major from (origin_x, origin_y),

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 
 #include <geometry_msgs/TransformStamped.h>
 #include <nav_msgs/OccupancyGrid.h>
@@ -13,6 +14,7 @@
 #include <visualization_msgs/MarkerArray.h>
 
 #include <orchard_plumbing/cloud_check.h>
+#include <orchard_plumbing/octree_io.h>
 #include <orchard_plumbing/params.h>
 
 #include "orchard_mapping/cloud_conversion.h"
@@ -137,8 +139,7 @@ OctomapServer::OctomapServer(ros::NodeHandle nh, ros::NodeHandle private_nh)
     std::string why;
     if (!loadMap(config_.map_file, &why))
     {
-      ROS_FATAL("[orchard_mapping::OctomapServer] cannot load map_file '%s': %s", config_.map_file.c_str(),
-                why.c_str());
+      ROS_FATAL("[orchard_mapping::OctomapServer] cannot load map_file %s", why.c_str());
       throw std::runtime_error(why);
     }
   }
@@ -177,30 +178,16 @@ void OctomapServer::applySensorModel()
 
 bool OctomapServer::loadMap(const std::string& filename, std::string* error)
 {
-  std::unique_ptr<octomap::OcTree> loaded;
-  if (endsWith(filename, ".bt"))
+  orchard_plumbing::OctreeStreamInfo info;
+  std::unique_ptr<octomap::OcTree> loaded = orchard_plumbing::loadMapFile(filename, error, &info);
+  if (!loaded)
+    return false;
+  // The map's products expand pruned occupied leaves into voxel centres: refuse a map whose
+  // leaves stand for more than they may hold, before anything is built from it.
+  if (info.occupied_voxels > CenterOptions::kMaxCenters)
   {
-    loaded.reset(new octomap::OcTree(config_.resolution));
-    if (!loaded->readBinary(filename))
-    {
-      *error = "readBinary failed (missing or not a .bt file)";
-      return false;
-    }
-  }
-  else if (endsWith(filename, ".ot"))
-  {
-    octomap::AbstractOcTree* tree = octomap::AbstractOcTree::read(filename);
-    loaded.reset(dynamic_cast<octomap::OcTree*>(tree));
-    if (!loaded)
-    {
-      delete tree;
-      *error = "not an OcTree .ot file";
-      return false;
-    }
-  }
-  else
-  {
-    *error = "the file name must end in .bt or .ot";
+    *error = "'" + filename + "': its occupied leaves stand for " + std::to_string(info.occupied_voxels) + " voxels (at most " +
+             std::to_string(CenterOptions::kMaxCenters) + ")";
     return false;
   }
   if (std::fabs(loaded->getResolution() - config_.resolution) > 1e-9)
@@ -359,11 +346,18 @@ void OctomapServer::publishProducts(const ros::Time& stamp, const std::vector<Ma
     options.max_z = config_.occupancy_max_z;
     options.filter_speckles = config_.filter_speckles;
     options.at_resolution = config_.centers_at_resolution;
-    const std::vector<Point3> centers = occupiedCenters(*tree_, options);
-    if (want(MapProduct::kCenters))
-      centers_pub_.publish(centersMessage(header, centers));
-    if (want(MapProduct::kMarkers))
-      markers_pub_.publish(markersMessage(header, centers));
+    try
+    {
+      const std::vector<Point3> centers = occupiedCenters(*tree_, options);
+      if (want(MapProduct::kCenters))
+        centers_pub_.publish(centersMessage(header, centers));
+      if (want(MapProduct::kMarkers))
+        markers_pub_.publish(markersMessage(header, centers));
+    }
+    catch (const std::length_error& e)
+    {
+      ROS_ERROR_THROTTLE(10.0, "[orchard_mapping::OctomapServer] voxel centres and markers not published: %s", e.what());
+    }
   }
   if (want(MapProduct::kProjected))
     projected_pub_.publish(projectedMessage(header, stamp));

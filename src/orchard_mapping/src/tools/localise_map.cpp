@@ -7,10 +7,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
-#include <octomap/AbstractOcTree.h>
 #include <octomap/OcTree.h>
+#include <orchard_plumbing/octree_io.h>
 
 #include "orchard_mapping/map_queries.h"
 #include "orchard_mapping/tree_localisation.h"
@@ -31,13 +33,14 @@ void usage()
                        "                    [--stem-max-z M] [--stem-radius M] [--stem-min-height M] [--csv]\n");
 }
 
-// Sets the config field of one option with a value; false for an unknown option.
-bool setOption(const std::string& option, const std::string& value, orchard_mapping::LocalisationConfig* config)
+// Sets the config field of one option with a value: "" or what is wrong (an unknown option, a
+// value that is not a finite number).
+std::string setOption(const std::string& option, const std::string& value, orchard_mapping::LocalisationConfig* config)
 {
   if (option == "--centre")
   {
     config->centre_method = value;
-    return true;
+    return "";
   }
   double* field = nullptr;
   if (option == "--ground-threshold")
@@ -55,9 +58,13 @@ bool setOption(const std::string& option, const std::string& value, orchard_mapp
   else if (option == "--stem-min-height")
     field = &config->stem_min_height;
   if (field == nullptr)
-    return false;
-  *field = std::atof(value.c_str());
-  return true;
+    return "unknown option " + option;
+  char* end = nullptr;
+  const double number = std::strtod(value.c_str(), &end);
+  if (value.empty() || *end != '\0' || !std::isfinite(number))
+    return option + " needs a number, got '" + value + "'";
+  *field = number;
+  return "";
 }
 
 // The exit code when the program ends here (help, a bad argument), else -1.
@@ -82,32 +89,25 @@ int parseArguments(int argc, char** argv, Options* options)
       std::fprintf(stderr, "localise_map: %s needs a value\n", a.c_str());
       return 2;
     }
-    if (!setOption(a, argv[++i], &options->config))
+    const std::string error = setOption(a, argv[++i], &options->config);
+    if (!error.empty())
     {
-      std::fprintf(stderr, "localise_map: unknown option %s\n", a.c_str());
+      std::fprintf(stderr, "localise_map: %s\n", error.c_str());
       return 2;
     }
   }
   return -1;
 }
 
-// The map of a .bt file, else of an .ot file; null (and the reason printed) when unreadable.
+// The map of a .bt or .ot file, its stream checked first; null (and the reason printed) when it
+// cannot be used.
 std::unique_ptr<octomap::OcTree> readMap(const std::string& file)
 {
-  std::unique_ptr<octomap::OcTree> tree;
-  if (file.size() > 3 && file.compare(file.size() - 3, 3, ".bt") == 0)
-  {
-    tree.reset(new octomap::OcTree(0.1));
-    if (!tree->readBinary(file))
-    {
-      std::fprintf(stderr, "localise_map: cannot read %s\n", file.c_str());
-      return nullptr;
-    }
-    return tree;
-  }
-  tree.reset(dynamic_cast<octomap::OcTree*>(octomap::AbstractOcTree::read(file)));
+  std::string why;
+  orchard_plumbing::OctreeStreamInfo info;
+  std::unique_ptr<octomap::OcTree> tree = orchard_plumbing::loadMapFile(file, &why, &info);
   if (!tree)
-    std::fprintf(stderr, "localise_map: %s is not an OcTree .ot file\n", file.c_str());
+    std::fprintf(stderr, "localise_map: %s\n", why.c_str());
   return tree;
 }
 
@@ -139,8 +139,17 @@ int main(int argc, char** argv)
     return exit_code;
   const std::unique_ptr<octomap::OcTree> tree = readMap(options.file);
   if (!tree)
-    return 1;
-  const auto centers = orchard_mapping::occupiedCenters(*tree, orchard_mapping::CenterOptions());
+    return 2;
+  std::vector<orchard_mapping::Point3> centers;
+  try
+  {
+    centers = orchard_mapping::occupiedCenters(*tree, orchard_mapping::CenterOptions());
+  }
+  catch (const std::length_error& e)
+  {
+    std::fprintf(stderr, "localise_map: %s: %s\n", options.file.c_str(), e.what());
+    return 2;
+  }
   orchard_mapping::Localisation loc;
   const std::string error = orchard_mapping::localiseTrees(centers, tree->getResolution(), options.config, &loc);
   if (!error.empty())

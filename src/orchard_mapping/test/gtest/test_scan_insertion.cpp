@@ -1,5 +1,7 @@
 // Scan insertion: a known scan gives the expected occupied and free voxels; the batch update equals
 // sequential OcTree::updateNode; the fast method agrees with octomap_server's per-ray method.
+#include <stdexcept>
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -261,6 +263,15 @@ TEST(MapQueries, PrunedOccupiedBlockGivesAllItsVoxelCentres)
   CenterOptions coarse;
   coarse.at_resolution = false;
   EXPECT_EQ(occupiedCenters(tree, coarse).size(), 1u);
+  // A budget below what the leaf stands for is refused before anything is expanded.
+  CenterOptions small;
+  small.max_centers = 7;
+  EXPECT_THROW(occupiedCenters(tree, small), std::length_error);
+  small.max_centers = 8;
+  EXPECT_EQ(occupiedCenters(tree, small).size(), 8u);
+  small.max_centers = 4;
+  small.max_z = 0.1;  // only the lower layer of 4 counts
+  EXPECT_EQ(occupiedCenters(tree, small).size(), 4u);
 }
 
 int main(int argc, char** argv)

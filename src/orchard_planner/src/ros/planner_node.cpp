@@ -4,10 +4,10 @@
 #include <stdexcept>
 
 #include <orchard_plumbing/latched_fetch.h>
+#include <orchard_plumbing/octree_io.h>
 #include <orchard_plumbing/params.h>
 #include <orchard_plumbing/rotation.h>
 
-#include "orchard_planner/map_io.h"
 #include "orchard_planner/ros_params.h"
 
 namespace orchard_planner
@@ -81,7 +81,7 @@ PlannerNode::PlannerNode(ros::NodeHandle nh, ros::NodeHandle private_nh) : nh_(n
   if (!map_file.empty())
   {
     std::string why;
-    pending_ = loadMapFile(map_file, &why);
+    pending_ = orchard_plumbing::loadMapFile(map_file, &why);
     if (!pending_)
     {
       ROS_FATAL("[orchard_planner::PlannerNode] cannot load map_file '%s': %s", map_file.c_str(), why.c_str());
@@ -141,7 +141,7 @@ std::unique_ptr<octomap::OcTree> PlannerNode::takePendingMessage(bool* unchanged
       return nullptr;
     }
     std::string error;
-    std::unique_ptr<octomap::OcTree> tree = octreeFromMessage(msg->binary, msg->id, msg->resolution, msg->data, &error);
+    std::unique_ptr<octomap::OcTree> tree = orchard_plumbing::octreeFromMessage(msg->binary, msg->id, msg->resolution, msg->data, &error);
     if (tree)
     {
       pending_msgs_.clear();

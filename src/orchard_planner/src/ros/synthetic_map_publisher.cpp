@@ -10,7 +10,7 @@
 #include <orchard_plumbing/node_help.h>
 #include <orchard_plumbing/params.h>
 
-#include "orchard_planner/map_io.h"
+#include <orchard_plumbing/octree_io.h>
 #include "orchard_planner/synthetic_map.h"
 
 int main(int argc, char** argv)
@@ -69,7 +69,7 @@ int main(int argc, char** argv)
   msg.binary = true;
   msg.id = "OcTree";
   msg.resolution = spec.resolution;
-  orchard_planner::octreeToBinaryData(*orchard.tree, &msg.data);
+  orchard_plumbing::octreeToBinaryData(*orchard.tree, &msg.data);
   pub.publish(msg);
   ROS_INFO("[orchard_planner::synthetic_map_publisher] %d x %d trees, %zu nodes at %.3f m on %s%s%s", spec.rows,
            spec.trees_per_row, orchard.tree->size(), spec.resolution, pub.getTopic().c_str(),

@@ -1,22 +1,27 @@
-// Map (de)serialisation: round trips, and malformed messages rejected without crashing.
+// OctoMap streams and files: round trips, and malformed ones refused without crashing.
+#include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <random>
 #include <sstream>
 
 #include <gtest/gtest.h>
 
-#include "orchard_planner/map_io.h"
-#include "orchard_planner/synthetic_map.h"
+#include "orchard_plumbing/octree_io.h"
 
-namespace orchard_planner
+namespace orchard_plumbing
 {
 namespace
 {
+// A free 2 x 2 x 1 m box at 0.1 m with an occupied 0.6 m wide column in it.
 std::unique_ptr<octomap::OcTree> sample()
 {
   std::unique_ptr<octomap::OcTree> tree(new octomap::OcTree(0.1));
-  addBox(tree.get(), Vec3{ 0.0, 0.0, 0.0 }, Vec3{ 2.0, 2.0, 1.0 }, false);
-  addCylinder(tree.get(), 1.0, 1.0, 0.3, 0.0, 1.0, true);
+  for (double x = 0.05; x < 2.0; x += 0.1)
+    for (double y = 0.05; y < 2.0; y += 0.1)
+      for (double z = 0.05; z < 1.0; z += 0.1)
+        tree->updateNode(octomap::point3d(x, y, z), std::hypot(x - 1.0, y - 1.0) < 0.3, true);
+  tree->updateInnerOccupancy();
   return tree;
 }
 
@@ -40,34 +45,52 @@ std::vector<std::int8_t> fullData(const octomap::OcTree& tree)
   const std::string bytes = s.str();
   return std::vector<std::int8_t>(bytes.begin(), bytes.end());
 }
+
+std::string writeFile(const std::string& name, const std::string& bytes)
+{
+  const std::string path = testing::TempDir() + name;
+  std::ofstream(path, std::ios::binary) << bytes;
+  return path;
+}
+
+const char kBinaryHeader[] = "# Octomap OcTree binary file\nid OcTree\nsize 1\nres 0.05\ndata\n";
 }  // namespace
 
-TEST(MapIo, BinaryRoundTrip)
+TEST(OctreeIo, BinaryRoundTrip)
 {
   std::unique_ptr<octomap::OcTree> tree = sample();
   std::vector<std::int8_t> data;
   octreeToBinaryData(*tree, &data);
   std::string error;
-  std::unique_ptr<octomap::OcTree> back = octreeFromMessage(true, "OcTree", 0.1, data, &error);
+  OctreeStreamInfo info;
+  std::unique_ptr<octomap::OcTree> back = octreeFromMessage(true, "OcTree", 0.1, data, &error, &info);
   ASSERT_TRUE(back) << error;
   expectSameOccupancy(*tree, *back);
+  std::uint64_t occupied = 0;
+  for (auto it = back->begin_leafs(), end = back->end_leafs(); it != end; ++it)
+    if (back->isNodeOccupied(*it))
+      occupied += std::uint64_t(1) << (3 * (16 - it.getDepth()));
+  EXPECT_GT(occupied, 0u);
+  EXPECT_EQ(info.occupied_voxels, occupied);
   // Any occupancy tree's binary stream reads the same (octomap_msgs::binaryMsgToMap).
   EXPECT_TRUE(octreeFromMessage(true, "ColorOcTree", 0.1, data, &error)) << error;
 }
 
-TEST(MapIo, FullRoundTrip)
+TEST(OctreeIo, FullRoundTrip)
 {
   std::unique_ptr<octomap::OcTree> tree = sample();
   std::string error;
-  std::unique_ptr<octomap::OcTree> back = octreeFromMessage(false, "OcTree", 0.1, fullData(*tree), &error);
+  OctreeStreamInfo info;
+  std::unique_ptr<octomap::OcTree> back = octreeFromMessage(false, "OcTree", 0.1, fullData(*tree), &error, &info);
   ASSERT_TRUE(back) << error;
   expectSameOccupancy(*tree, *back);
+  EXPECT_GT(info.occupied_voxels, 0u);
   EXPECT_FALSE(octreeFromMessage(false, "NoSuchTree", 0.1, fullData(*tree), &error));
   EXPECT_NE(error.find("NoSuchTree"), std::string::npos);
   EXPECT_FALSE(octreeFromMessage(false, "ColorOcTree", 0.1, fullData(*tree), &error));
 }
 
-TEST(MapIo, MalformedMessagesAreRejected)
+TEST(OctreeIo, MalformedMessagesAreRefused)
 {
   std::unique_ptr<octomap::OcTree> tree = sample();
   std::vector<std::int8_t> data;
@@ -92,7 +115,7 @@ TEST(MapIo, MalformedMessagesAreRejected)
   std::vector<std::int8_t> deep(2 * 40, static_cast<std::int8_t>(0xFF));
   EXPECT_FALSE(octreeFromMessage(true, "OcTree", 0.1, deep, &error));
   EXPECT_NE(error.find("deeper"), std::string::npos) << error;
-  // Random bytes: rejected or read, never a crash.
+  // Random bytes: refused or read, never a crash.
   std::mt19937 rng(1);
   std::uniform_int_distribution<int> byte(-128, 127);
   for (int trial = 0; trial < 200; ++trial)
@@ -104,11 +127,21 @@ TEST(MapIo, MalformedMessagesAreRejected)
   }
 }
 
-TEST(MapIo, LoadMapFile)
+TEST(OctreeIo, OneLeafNearTheRootCountsAllItsVoxels)
+{
+  // Root with one occupied child leaf (bit 1 alone): half the tree's extent a side, 8^15 voxels.
+  const std::vector<std::int8_t> data = { 0x02, 0x00 };
+  OctreeStreamInfo info;
+  ASSERT_EQ(checkOctomapMessage(true, "OcTree", 0.05, data, &info), "");
+  EXPECT_EQ(info.occupied_leaves, 1u);
+  EXPECT_EQ(info.occupied_voxels, std::uint64_t(1) << 45);
+}
+
+TEST(OctreeIo, LoadMapFile)
 {
   std::unique_ptr<octomap::OcTree> tree = sample();
-  const std::string bt = testing::TempDir() + "orchard_planner_test.bt";
-  const std::string ot = testing::TempDir() + "orchard_planner_test.ot";
+  const std::string bt = testing::TempDir() + "orchard_plumbing_test.bt";
+  const std::string ot = testing::TempDir() + "orchard_plumbing_test.ot";
   ASSERT_TRUE(tree->writeBinaryConst(bt));
   ASSERT_TRUE(tree->write(ot));
   std::string error;
@@ -119,10 +152,42 @@ TEST(MapIo, LoadMapFile)
   ASSERT_TRUE(b) << error;
   expectSameOccupancy(*tree, *b);
   EXPECT_FALSE(loadMapFile(testing::TempDir() + "does_not_exist.bt", &error));
+  EXPECT_NE(error.find("cannot open"), std::string::npos) << error;
   EXPECT_FALSE(loadMapFile("map.pcd", &error));
   EXPECT_NE(error.find(".bt"), std::string::npos);
   std::remove(bt.c_str());
   std::remove(ot.c_str());
 }
 
-}  // namespace orchard_planner
+TEST(OctreeIo, BadMapFilesAreRefusedByName)
+{
+  std::string error;
+  const std::string empty = writeFile("empty.bt", "");
+  EXPECT_FALSE(loadMapFile(empty, &error));
+  EXPECT_NE(error.find("empty.bt"), std::string::npos) << error;
+  EXPECT_NE(error.find("0 bytes"), std::string::npos) << error;
+  EXPECT_FALSE(loadMapFile(writeFile("noise.bt", "\x7f" "ELF random bytes\n\x01\x02"), &error));
+  EXPECT_NE(error.find("first line"), std::string::npos) << error;
+  EXPECT_FALSE(loadMapFile(writeFile("nodata.bt", "# Octomap OcTree binary file\nid OcTree\nres 0.1\n"), &error));
+  EXPECT_NE(error.find("data"), std::string::npos) << error;
+  EXPECT_FALSE(loadMapFile(writeFile("nores.bt", "# Octomap OcTree binary file\nid OcTree\ndata\n\x02"), &error));
+  EXPECT_NE(error.find("res"), std::string::npos) << error;
+  // A header then half a node record.
+  EXPECT_FALSE(loadMapFile(writeFile("cut.bt", std::string(kBinaryHeader) + "\x03"), &error));
+  EXPECT_NE(error.find("truncated"), std::string::npos) << error;
+  // A .ot of another tree type.
+  EXPECT_FALSE(loadMapFile(
+      writeFile("color.ot", std::string("# Octomap OcTree file\nid ColorOcTree\nsize 1\nres 0.1\ndata\n") +
+                                std::string(5, '\0')),
+      &error));
+  EXPECT_NE(error.find("ColorOcTree"), std::string::npos) << error;
+  // Every truncation of a valid file is refused or read; none crashes.
+  std::unique_ptr<octomap::OcTree> tree = sample();
+  std::stringstream whole;
+  tree->writeBinaryConst(whole);
+  const std::string bytes = whole.str();
+  for (std::size_t cut = 0; cut < bytes.size(); cut += 1 + bytes.size() / 97)
+    loadMapFile(writeFile("cut_n.bt", bytes.substr(0, cut)), &error);
+}
+
+}  // namespace orchard_plumbing
