@@ -48,15 +48,14 @@ double straightTourLength(const std::vector<TourWaypoint>& waypoints, const Vec3
   return length;
 }
 
-std::vector<std::size_t> snakeOrder(const std::vector<TourWaypoint>& waypoints, const Vec3& start)
+namespace
 {
-  std::map<int, std::vector<std::size_t>> lanes;
-  for (std::size_t i = 0; i < waypoints.size(); ++i)
-    lanes[waypoints[i].lane].push_back(i);
-  if (lanes.empty())
-    return {};
+using Lanes = std::map<int, std::vector<std::size_t>>;
 
-  // Along-lane direction: principal axis of the positions about their lane means (pooled).
+// Along-lane direction (rad): the principal axis of the positions about their lane means
+// (pooled); with one waypoint per lane, across the line through the lane means.
+double alongLaneAngle(const std::vector<TourWaypoint>& waypoints, const Lanes& lanes)
+{
   double sxx = 0.0, sxy = 0.0, syy = 0.0;
   std::vector<std::pair<double, double>> means;
   for (const auto& lane : lanes)
@@ -72,28 +71,30 @@ std::vector<std::size_t> snakeOrder(const std::vector<TourWaypoint>& waypoints, 
       sxx += dx * dx, sxy += dx * dy, syy += dy * dy;
     }
   }
-  double angle = 0.0;
   if (sxx + syy > 1e-12)
-    angle = 0.5 * std::atan2(2.0 * sxy, sxx - syy);
-  else if (means.size() >= 2)
+    return 0.5 * std::atan2(2.0 * sxy, sxx - syy);
+  if (means.size() < 2)
+    return 0.0;
+  double cx = 0.0, cy = 0.0;
+  for (const auto& m : means)
+    cx += m.first, cy += m.second;
+  cx /= means.size(), cy /= means.size();
+  double mxx = 0.0, mxy = 0.0, myy = 0.0;
+  for (const auto& m : means)
   {
-    // One waypoint per lane: the lanes run across the line through their means.
-    double cx = 0.0, cy = 0.0;
-    for (const auto& m : means)
-      cx += m.first, cy += m.second;
-    cx /= means.size(), cy /= means.size();
-    double mxx = 0.0, mxy = 0.0, myy = 0.0;
-    for (const auto& m : means)
-    {
-      const double dx = m.first - cx, dy = m.second - cy;
-      mxx += dx * dx, mxy += dx * dy, myy += dy * dy;
-    }
-    angle = 0.5 * std::atan2(2.0 * mxy, mxx - myy) + 0.5 * M_PI;
+    const double dx = m.first - cx, dy = m.second - cy;
+    mxx += dx * dx, mxy += dx * dy, myy += dy * dy;
   }
-  const double ux = std::cos(angle), uy = std::sin(angle);
+  return 0.5 * std::atan2(2.0 * mxy, mxx - myy) + 0.5 * M_PI;
+}
 
+// Each lane's waypoints sorted along (cos angle, sin angle), ties by id; lanes in index order.
+std::vector<std::vector<std::size_t>> sortAlongLanes(const std::vector<TourWaypoint>& waypoints, const Lanes& lanes,
+                                                     double angle)
+{
+  const double ux = std::cos(angle), uy = std::sin(angle);
   std::vector<std::vector<std::size_t>> sorted;
-  for (auto& lane : lanes)
+  for (const auto& lane : lanes)
   {
     std::vector<std::size_t> v = lane.second;
     std::stable_sort(v.begin(), v.end(), [&](std::size_t i, std::size_t j) {
@@ -105,7 +106,21 @@ std::vector<std::size_t> snakeOrder(const std::vector<TourWaypoint>& waypoints, 
     });
     sorted.push_back(v);
   }
+  return sorted;
+}
+}  // namespace
 
+std::vector<std::size_t> snakeOrder(const std::vector<TourWaypoint>& waypoints, const Vec3& start)
+{
+  Lanes lanes;
+  for (std::size_t i = 0; i < waypoints.size(); ++i)
+    lanes[waypoints[i].lane].push_back(i);
+  if (lanes.empty())
+    return {};
+  const std::vector<std::vector<std::size_t>> sorted =
+      sortAlongLanes(waypoints, lanes, alongLaneAngle(waypoints, lanes));
+
+  // Of the four ways to start (first or last lane, forwards or backwards), the shortest.
   std::vector<std::size_t> best;
   double best_length = std::numeric_limits<double>::infinity();
   for (int lane_order = 0; lane_order < 2; ++lane_order)
