@@ -94,8 +94,12 @@ def default_weights(model):
 
 
 def read_cfg_text(name_or_path):
-    with open(resolve_cfg(name_or_path)) as f:
-        return f.read()
+    path = resolve_cfg(name_or_path)
+    try:
+        with open(path, encoding="utf-8") as f:
+            return f.read()
+    except UnicodeDecodeError as exc:
+        raise CfgError("%s: not a text cfg file (byte %d is not UTF-8)" % (path, exc.start)) from None
 
 
 def parse_cfg_text(text):
@@ -135,8 +139,12 @@ def parse_cfg_text(text):
 
 
 def parse_cfg(name_or_path):
-    """(NetConfig, [Block]) of a cfg file or model name."""
-    return parse_cfg_text(read_cfg_text(name_or_path))
+    """(NetConfig, [Block]) of a cfg file or model name; a CfgError names the file."""
+    text = read_cfg_text(name_or_path)
+    try:
+        return parse_cfg_text(text)
+    except CfgError as exc:
+        raise CfgError("%s: %s" % (resolve_cfg(name_or_path), exc)) from None
 
 
 def _layer_ref(b, i, ref):

@@ -11,6 +11,7 @@ random scale and translation (affine, grey fill), HSV jitter, horizontal flip. B
 the image are clipped; a box that keeps less than ``min_box_keep`` of its area or gets thinner
 than 2 px is dropped.
 """
+import math
 import os
 from dataclasses import dataclass
 
@@ -81,22 +82,39 @@ def label_path(image_path):
 
 
 def read_labels(path):
-    """(n, 5) float32 ``class cx cy w h`` of a label file; (0, 5) for a negative / missing file."""
+    """(n, 5) float32 ``class cx cy w h`` of a label file; (0, 5) for a negative / missing file.
+    Refuses (DatasetError, file and line named) a line that is not a class index >= 0 and four
+    finite coordinates normalised to [0, 1] with a positive width and height."""
     if not os.path.exists(path):
         return np.zeros((0, 5), dtype=np.float32)
     rows = []
-    with open(path) as f:
-        for lineno, line in enumerate(f, 1):
-            if not line.strip():
-                continue
-            v = line.split()
-            if len(v) != 5:
-                raise DatasetError("%s:%d: expected 'class cx cy w h', got %r" % (path, lineno, line.strip()))
-            rows.append([float(x) for x in v])
-    lab = np.array(rows, dtype=np.float32).reshape(-1, 5)
-    if len(lab) and (np.any(lab[:, 1:] < -1e-3) or np.any(lab[:, 1:] > 1 + 1e-3)):
-        raise DatasetError("%s: coordinates must be normalised to [0, 1]" % path)
-    return lab
+    try:
+        with open(path, encoding="utf-8") as f:
+            lines = f.read().splitlines()
+    except UnicodeDecodeError as exc:
+        raise DatasetError("%s: not a text label file (byte %d is not UTF-8)" % (path, exc.start)) from None
+    for lineno, line in enumerate(lines, 1):
+        if line.strip():
+            rows.append(_label_row(path, lineno, line))
+    return np.array(rows, dtype=np.float32).reshape(-1, 5)
+
+
+def _label_row(path, lineno, line):
+    where = "%s:%d" % (path, lineno)
+    v = line.split()
+    try:
+        values = [float(x) for x in v]
+    except ValueError:
+        values = None
+    if values is None or len(values) != 5:
+        raise DatasetError("%s: expected 'class cx cy w h', got %r" % (where, line.strip()[:80]))
+    if not all(math.isfinite(x) for x in values) or values[0] < 0 or values[0] != int(values[0]):
+        raise DatasetError("%s: the class must be an index >= 0 and the coordinates finite, got %r"
+                           % (where, line.strip()[:80]))
+    if any(x < -1e-3 or x > 1 + 1e-3 for x in values[1:]) or values[3] <= 0 or values[4] <= 0:
+        raise DatasetError("%s: coordinates must be normalised to [0, 1] with a positive width and height, "
+                           "got %r" % (where, line.strip()[:80]))
+    return values
 
 
 def load_image_rgb(path, img_size=None):
