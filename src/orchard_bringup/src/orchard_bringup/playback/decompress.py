@@ -45,3 +45,11 @@ def decode(fmt, data):
     if img.shape[2] == 4:
         return np.ascontiguousarray(img[..., :3]), "bgr8"
     return img, "bgr8"
+
+
+def image_msg(image_class, header, pixels, encoding):
+    """A sensor_msgs/Image (``image_class``) of decoded ``pixels`` with the compressed one's header."""
+    m = image_class(header=header, height=pixels.shape[0], width=pixels.shape[1], encoding=encoding, is_bigendian=0)
+    m.step = int(pixels.strides[0])
+    m.data = pixels.tobytes()
+    return m

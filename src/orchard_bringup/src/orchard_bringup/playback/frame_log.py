@@ -21,6 +21,13 @@ def detection_record(position, height, width, confidence, points, tree_id, box):
                 confidence=r(confidence), points=int(points), tree_id=int(tree_id), box=[r(c) for c in box])
 
 
+def detection_records(detections):
+    """detection_record of each orchard_msgs/TreeDetection of an answer."""
+    return [detection_record((d.position.x, d.position.y, d.position.z), d.height, d.width, d.confidence,
+                             d.point_count, d.tree_id, (d.box_x_min, d.box_y_min, d.box_x_max, d.box_y_max))
+            for d in detections]
+
+
 class FrameLog:
     def __init__(self):
         self.frames = {}          # method -> {stamp: [detection records]}

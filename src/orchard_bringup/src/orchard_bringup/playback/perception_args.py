@@ -42,3 +42,15 @@ def mapping_args(plan, cfg, overlay_file):
     if overlay_file:
         octo.append("overlay:=%s" % overlay_file)
     return octo, []
+
+
+def launch_commands(plan, cfg, declared, overlay_file=None):
+    """([roslaunch command line], undeclared perception.launch args): perception.launch, and with
+    mapping octomap_server.launch (``overlay_file``: its parameter overlay) and tree_localisation.launch."""
+    args, undeclared = perception_args(plan, cfg, declared, cfg.yolo_model, cfg.yolo_weights)
+    commands = [["roslaunch", "orchard_bringup", "perception.launch"] + args]
+    if plan.mapping:
+        octo, loc = mapping_args(plan, cfg, overlay_file)
+        commands.append(["roslaunch", "orchard_mapping", "octomap_server.launch"] + octo)
+        commands.append(["roslaunch", "orchard_mapping", "tree_localisation.launch"] + loc)
+    return commands, undeclared
