@@ -149,14 +149,20 @@ def detect_layout(info, names, map_frame="map"):
     return "realsense"
 
 
-def make_plan(info, options):
-    """The PlaybackPlan of BagInfo ``info`` for PlanOptions ``options``; PlaybackError if unusable."""
-    options.validate()
-    names = options.topics.resolve(options.camera)
-    std = TopicOverrides().resolve(options.camera)   # what perception.launch subscribes to
-    layout = detect_layout(info, names, options.map_frame) if options.layout == "auto" else options.layout
-    missing, warnings = [], []
+@dataclass
+class _Inputs:
+    """The bag topics found for perception (make_plan's working state)."""
+    color: Optional[Stream]
+    color_info: Optional[str]
+    aligned: Optional[Stream]
+    has_cloud: bool
+    depth_info: Optional[str]
+    pcp_stream: Optional[Stream] = None
+    pcp_input: Optional[str] = None
 
+
+def _yolo_inputs(info, names, std, missing, warnings):
+    """(colour stream, its camera_info topic or None, aligned depth stream or None)."""
     color = _image_stream(info, names["color"], "/compressed", missing, "colour image for YOLO",
                           std["color"])
     color_info = names["color_info"] if _check_type(info, names["color_info"], CAMERA_INFO) else None
@@ -165,24 +171,38 @@ def make_plan(info, options):
     aligned = _image_stream(info, names["aligned_depth"], "/compressedDepth", None, "", std["aligned_depth"])
     if color is not None and aligned is None:
         warnings.append("no %s in the bag: YOLO heights need /trees/map and tf instead" % names["aligned_depth"])
+    return color, color_info, aligned
 
-    has_cloud = _check_type(info, names["points"], CLOUD)
-    depth_info = names["depth_info"] if _check_type(info, names["depth_info"], CAMERA_INFO) else None
-    pcp_stream, pcp_input = None, None
-    if options.pcp_input in ("auto", "cloud") and has_cloud:
-        pcp_stream, pcp_input = Stream(names["points"], std["points"], False), "cloud"
-    elif options.pcp_input == "cloud":
+
+def _choose_pcp_input(inputs, info, options, names, std, missing):
+    """Sets inputs.pcp_stream / pcp_input: the cloud when allowed and there, else depth + its info."""
+    if options.pcp_input in ("auto", "cloud") and inputs.has_cloud:
+        inputs.pcp_stream, inputs.pcp_input = Stream(names["points"], std["points"], False), "cloud"
+        return
+    if options.pcp_input == "cloud":
         missing.append("point cloud for PCP (pcp_input cloud): %s" % names["points"])
-    else:
-        depth = _image_stream(info, names["depth"], "/compressedDepth", None, "", std["depth"])
-        if depth is not None and depth_info is not None:
-            pcp_stream, pcp_input = depth, "depth"
-        else:
-            need = [] if depth is not None else ["%s (or %s/compressedDepth)" % (names["depth"], names["depth"])]
-            need += [] if depth_info is not None else [names["depth_info"]]
-            alt = "" if options.pcp_input == "depth" else " or a point cloud %s" % names["points"]
-            missing.append("depth input for PCP: %s%s" % (" + ".join(need), alt))
+        return
+    depth = _image_stream(info, names["depth"], "/compressedDepth", None, "", std["depth"])
+    if depth is not None and inputs.depth_info is not None:
+        inputs.pcp_stream, inputs.pcp_input = depth, "depth"
+        return
+    need = [] if depth is not None else ["%s (or %s/compressedDepth)" % (names["depth"], names["depth"])]
+    need += [] if inputs.depth_info is not None else [names["depth_info"]]
+    alt = "" if options.pcp_input == "depth" else " or a point cloud %s" % names["points"]
+    missing.append("depth input for PCP: %s%s" % (" + ".join(need), alt))
 
+
+def _find_inputs(info, options, names, std, missing, warnings):
+    color, color_info, aligned = _yolo_inputs(info, names, std, missing, warnings)
+    inputs = _Inputs(color=color, color_info=color_info, aligned=aligned,
+                     has_cloud=_check_type(info, names["points"], CLOUD),
+                     depth_info=names["depth_info"] if _check_type(info, names["depth_info"], CAMERA_INFO) else None)
+    _choose_pcp_input(inputs, info, options, names, std, missing)
+    return inputs
+
+
+def _choose_tf(info, options, layout, missing):
+    """Whether the bag's tf places the camera in the map (use_tf); what is missing for that."""
     tf_reaches_camera = info.connected(options.map_frame, options.camera_frame)
     if layout == "mission" and not info.has(TF_TOPIC):
         missing.append("tf of the mission layout: %s (%s -> %s)" % (TF_TOPIC, options.map_frame,
@@ -190,11 +210,10 @@ def make_plan(info, options):
     if options.use_tf == "true" and not tf_reaches_camera:
         missing.append("tf from %s to %s (use_tf true): the bag's /tf and /tf_static do not link them"
                        % (options.map_frame, options.camera_frame))
-    use_tf = tf_reaches_camera if options.use_tf == "auto" else options.use_tf == "true"
-    if missing:
-        raise PlaybackError("bag %s (%s layout) lacks what perception needs:\n    - %s\n  topics in the bag: %s"
-                            % (info.path, layout, "\n    - ".join(missing), ", ".join(sorted(info.topics))))
+    return tf_reaches_camera if options.use_tf == "auto" else options.use_tf == "true"
 
+
+def _choose_mapping(info, options, names, has_cloud, use_tf):
     can_map = has_cloud and use_tf
     if options.mapping == "true" and not can_map:
         raise PlaybackError("mapping true needs a point cloud (%s) and tf from %s to %s; the bag has %s"
@@ -204,19 +223,29 @@ def make_plan(info, options):
     # A mission bag carries the mission's own /trees/map: mapping again would need a second pass over
     # the bag (the clock going back between passes upsets every tf buffer), and gives the same trees.
     has_map = info.has(TREES_TOPIC)
-    mapping = (can_map and not has_map) if options.mapping == "auto" else options.mapping == "true"
+    return (can_map and not has_map) if options.mapping == "auto" else options.mapping == "true"
 
+
+def _perception_topics(inputs, mapping):
+    """(topics played for the detectors, {topic: detectors that consume it})."""
+    color, pcp_stream = inputs.color, inputs.pcp_stream
     play = [color.bag_topic, pcp_stream.bag_topic]
     consumers = {color.bag_topic: {YOLO}, pcp_stream.bag_topic: {PCP} | ({MAPPER} if mapping else set())}
-    if color_info:
-        play.append(color_info)
-        consumers[color_info] = {YOLO}
-    if aligned:
-        play.append(aligned.bag_topic)
-        consumers[aligned.bag_topic] = {YOLO}
-    if pcp_input == "depth":
-        play.append(depth_info)
-        consumers[depth_info] = {PCP}
+    if inputs.color_info:
+        play.append(inputs.color_info)
+        consumers[inputs.color_info] = {YOLO}
+    if inputs.aligned:
+        play.append(inputs.aligned.bag_topic)
+        consumers[inputs.aligned.bag_topic] = {YOLO}
+    if inputs.pcp_input == "depth":
+        play.append(inputs.depth_info)
+        consumers[inputs.depth_info] = {PCP}
+    return play, consumers
+
+
+def _state_topics(info, options, mapping, use_tf, warnings):
+    """(tf, truth, map and gate topics played, whether the recording gate is played)."""
+    play = []
     if info.has(TF_STATIC_TOPIC):
         play.append(TF_STATIC_TOPIC)
     for topic in LATCHED_TOPICS:  # recorded once (latched) by the mission; truth only in simulator bags
@@ -237,12 +266,36 @@ def make_plan(info, options):
     elif info.has(TF_TOPIC):
         warnings.append("use_tf false: the bag's /tf is not played; map -> %s is fixed by camera_pitch and "
                         "camera_height" % options.camera_frame)
-    triggers = {color.bag_topic: YOLO, pcp_stream.bag_topic: PCP}
-    redirects = {s.bag_topic: s.raw_topic for s in (color, aligned, pcp_stream) if s is not None}
-    for key, topic in (("color_info", color_info), ("depth_info", depth_info)):
+    return play, gate
+
+
+def _redirects(inputs, std):
+    """{bag topic: published topic} of the renamed and the decompressed topics."""
+    redirects = {s.bag_topic: s.raw_topic for s in (inputs.color, inputs.aligned, inputs.pcp_stream) if s is not None}
+    for key, topic in (("color_info", inputs.color_info), ("depth_info", inputs.depth_info)):
         if topic:
             redirects[topic] = std[key]
-    return PlaybackPlan(redirects={k: v for k, v in redirects.items() if k != v},layout=layout, color=color, color_info=color_info, aligned_depth=aligned,
-                        pcp_input=pcp_input, pcp_stream=pcp_stream, depth_info=depth_info, use_tf=use_tf,
-                        fixed_camera=not use_tf, mapping=mapping, play_topics=sorted(set(play)),
-                        consumers=consumers, triggers=triggers, gate=gate, warnings=warnings)
+    return {k: v for k, v in redirects.items() if k != v}
+
+
+def make_plan(info, options):
+    """The PlaybackPlan of BagInfo ``info`` for PlanOptions ``options``; PlaybackError if unusable."""
+    options.validate()
+    names = options.topics.resolve(options.camera)
+    std = TopicOverrides().resolve(options.camera)   # what perception.launch subscribes to
+    layout = detect_layout(info, names, options.map_frame) if options.layout == "auto" else options.layout
+    missing, warnings = [], []
+    inputs = _find_inputs(info, options, names, std, missing, warnings)
+    use_tf = _choose_tf(info, options, layout, missing)
+    if missing:
+        raise PlaybackError("bag %s (%s layout) lacks what perception needs:\n    - %s\n  topics in the bag: %s"
+                            % (info.path, layout, "\n    - ".join(missing), ", ".join(sorted(info.topics))))
+    mapping = _choose_mapping(info, options, names, inputs.has_cloud, use_tf)
+    play, consumers = _perception_topics(inputs, mapping)
+    state_play, gate = _state_topics(info, options, mapping, use_tf, warnings)
+    return PlaybackPlan(layout=layout, color=inputs.color, color_info=inputs.color_info,
+                        aligned_depth=inputs.aligned, pcp_input=inputs.pcp_input, pcp_stream=inputs.pcp_stream,
+                        depth_info=inputs.depth_info, use_tf=use_tf, fixed_camera=not use_tf, mapping=mapping,
+                        play_topics=sorted(set(play + state_play)), consumers=consumers,
+                        triggers={inputs.color.bag_topic: YOLO, inputs.pcp_stream.bag_topic: PCP},
+                        redirects=_redirects(inputs, std), gate=gate, warnings=warnings)
