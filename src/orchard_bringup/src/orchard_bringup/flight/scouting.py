@@ -93,12 +93,45 @@ def scout(flight, sp, output, truths=None, name="[flight]", on_stage=None):
     Returns a ScoutOutcome; raises RuntimeError when a service refuses.
     """
     stage = on_stage or (lambda s: None)
-    fov = sp.fov_horizontal
-    if fov <= 0.0:
-        info = rospy.wait_for_message(names.DEPTH_CAMERA_INFO, CameraInfo, timeout=120.0)
-        fov = math.degrees(2.0 * math.atan(info.width / (2.0 * info.K[0])))
-        rospy.loginfo("%s FoV_h %.1f deg from %s (%dx%d)", name, fov, rospy.resolve_name(names.DEPTH_CAMERA_INFO),
-                      info.width, info.height)
+    fov = _horizontal_fov(sp, name)
+    plan = _scouting_plan(sp, fov, name)
+    lane_topic = Latest(names.LANE_WAYPOINTS, PoseArray)
+    out = _fly_scouting(flight, sp, plan, fov, stage)
+
+    stage("LOCALISING")
+    save_map(os.path.join(output, "map_scouting.bt"), name)
+    paper = localise("bbox", sp.settle_time, name)
+    loc = localise("auto", sp.settle_time, name)
+    out.stages["scouting_paper_bbox"] = _evaluate(paper.trees, truths, sp.match_distance, "bbox")
+    out.stages["scouting"] = _evaluate(loc.trees, truths, sp.match_distance, "auto")
+    lane_msg = lane_topic.wait(30.0, loc.trees.header.stamp)
+    out.lane_poses = lane_msg.poses if lane_msg else []
+
+    if sp.lane_pass and out.lane_poses:
+        stage("LANE_PASS")
+        _fly_lane_pass(flight, sp, out)
+        stage("LOCALISING")
+        loc = localise("auto", sp.settle_time, name)
+        out.stages["lane_pass"] = _evaluate(loc.trees, truths, sp.match_distance, "auto")
+    out.loc = loc
+    if truths is None:
+        out.stages = {}
+    return out
+
+
+def _horizontal_fov(sp, name):
+    """sp.fov_horizontal (deg), or from the depth camera_info when it is <= 0."""
+    if sp.fov_horizontal > 0.0:
+        return sp.fov_horizontal
+    info = rospy.wait_for_message(names.DEPTH_CAMERA_INFO, CameraInfo, timeout=120.0)
+    fov = math.degrees(2.0 * math.atan(info.width / (2.0 * info.K[0])))
+    rospy.loginfo("%s FoV_h %.1f deg from %s (%dx%d)", name, fov, rospy.resolve_name(names.DEPTH_CAMERA_INFO),
+                  info.width, info.height)
+    return fov
+
+
+def _scouting_plan(sp, fov, name):
+    """The scouting service's waypoints (eq. 1, boustrophedon); RuntimeError when it refuses."""
     req = GetScoutingWaypointsRequest()
     req.field_length = sp.field_length
     req.field_width = sp.field_width
@@ -111,10 +144,14 @@ def scout(flight, sp, output, truths=None, name="[flight]", on_stage=None):
     if not plan.success:
         raise RuntimeError("scouting waypoints refused: %s" % plan.message)
     rospy.loginfo("%s scouting plan: %s", name, plan.message)
+    return plan
+
+
+def _fly_scouting(flight, sp, plan, fov, stage):
+    """Take-off and the scouting flight; the ScoutOutcome so far."""
     scouting_poses = plan.waypoints.poses
     altitude = scouting_poses[0].position.z
-    lane_topic = Latest(names.LANE_WAYPOINTS, PoseArray)
-
+    gimbal = math.radians(sp.gimbal_angle)
     # The camera stays off until it looks down from the scouting altitude: the scouting map is the
     # paper's top view only (a horizontal view at take-off would map the nearest trunks).
     drone.enable_camera(False)
@@ -128,48 +165,34 @@ def scout(flight, sp, output, truths=None, name="[flight]", on_stage=None):
     # Climb above the trees where we are, then go to the first waypoint at scouting altitude.
     if flight.odom is not None:
         flight.fly(flight.odom[0], flight.odom[1], altitude, messages.yaw_of(scouting_poses[0].orientation),
-                   math.radians(req.gimbal_angle), sp.speed)
+                   gimbal, sp.speed)
     drone.enable_camera(True)
-    flight.fly_poses(scouting_poses, math.radians(req.gimbal_angle), sp.speed, "scouting")
+    flight.fly_poses(scouting_poses, gimbal, sp.speed, "scouting")
     out = ScoutOutcome(plan=plan, scouting_poses=scouting_poses, altitude=altitude, fov=fov, loc=None,
                        lane_poses=[], lane_flown=False, sim_start=sim_start)
     out.scouting_time = rospy.get_time() - sim_start
     out.scouting_flown = flight.flown
     out.scouting_trail = list(flight.trail[trail_start:])
-
-    stage("LOCALISING")
-    save_map(os.path.join(output, "map_scouting.bt"), name)
-    paper = localise("bbox", sp.settle_time, name)
-    loc = localise("auto", sp.settle_time, name)
-    out.stages["scouting_paper_bbox"] = _evaluate(paper.trees, truths, sp.match_distance, "bbox")
-    out.stages["scouting"] = _evaluate(loc.trees, truths, sp.match_distance, "auto")
-    lane_msg = lane_topic.wait(30.0, loc.trees.header.stamp)
-    out.lane_poses = lane_msg.poses if lane_msg else []
-
-    if sp.lane_pass and out.lane_poses:
-        stage("LANE_PASS")
-        t0 = rospy.get_time()
-        flown0 = flight.flown
-        lane_trail_start = len(flight.trail)
-        lane_poses = out.lane_poses
-        first = lane_poses[0]
-        # Over the lane start at scouting altitude (above every crown), then straight down: the
-        # lanes start half a row spacing outside the rows and beyond their ends.
-        flight.fly(first.position.x, first.position.y, altitude, messages.yaw_of(first.orientation), 0.0, sp.speed)
-        flight.fly_poses(lane_poses, 0.0, sp.lane_speed, "lane pass")
-        last = lane_poses[-1]
-        flight.fly(last.position.x, last.position.y, altitude, messages.yaw_of(last.orientation), 0.0, sp.speed)
-        out.lane_time = rospy.get_time() - t0
-        out.lane_flown_m = flight.flown - flown0
-        out.lane_trail = list(flight.trail[lane_trail_start:])
-        out.lane_planned = sum(math.dist((a.position.x, a.position.y, a.position.z),
-                                         (b.position.x, b.position.y, b.position.z))
-                               for a, b in zip(lane_poses, lane_poses[1:]))
-        out.lane_flown = True
-        stage("LOCALISING")
-        loc = localise("auto", sp.settle_time, name)
-        out.stages["lane_pass"] = _evaluate(loc.trees, truths, sp.match_distance, "auto")
-    out.loc = loc
-    if truths is None:
-        out.stages = {}
     return out
+
+
+def _fly_lane_pass(flight, sp, out):
+    """The lane pass along out.lane_poses; its time, distance and trail into ``out``."""
+    t0 = rospy.get_time()
+    flown0 = flight.flown
+    lane_trail_start = len(flight.trail)
+    lane_poses, altitude = out.lane_poses, out.altitude
+    first = lane_poses[0]
+    # Over the lane start at scouting altitude (above every crown), then straight down: the
+    # lanes start half a row spacing outside the rows and beyond their ends.
+    flight.fly(first.position.x, first.position.y, altitude, messages.yaw_of(first.orientation), 0.0, sp.speed)
+    flight.fly_poses(lane_poses, 0.0, sp.lane_speed, "lane pass")
+    last = lane_poses[-1]
+    flight.fly(last.position.x, last.position.y, altitude, messages.yaw_of(last.orientation), 0.0, sp.speed)
+    out.lane_time = rospy.get_time() - t0
+    out.lane_flown_m = flight.flown - flown0
+    out.lane_trail = list(flight.trail[lane_trail_start:])
+    out.lane_planned = sum(math.dist((a.position.x, a.position.y, a.position.z),
+                                     (b.position.x, b.position.y, b.position.z))
+                           for a, b in zip(lane_poses, lane_poses[1:]))
+    out.lane_flown = True
