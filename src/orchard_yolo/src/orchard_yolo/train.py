@@ -233,30 +233,64 @@ class _Stop:
             signal.signal(sig, h)
 
 
+@dataclass
+class _Run:
+    """What a training carries from epoch to epoch (built by _set_up)."""
+    model: object
+    optimizer: object
+    loss_fn: object
+    train_set: object
+    val_set: object
+    batch: int
+    n_batches: int
+    bf16: bool
+    last_path: str
+    best_path: str
+    history: list
+    best_map: float
+    start_epoch: int
+    skip_batches: int          # batches of start_epoch that the resumed run had done
+    state: object              # the resumed last.pt until its epoch is done, else None
+
+
+@dataclass
+class _EpochTally:
+    """Loss parts summed over the epoch's batches (box, obj, cls, total) and its start (wall s)."""
+    sums: np.ndarray
+    batches: int
+    t0: float
+
+
 def train(cfg, resume=False, log=print, on_batch=None):
     """Run (or resume) a training; returns the history (list of per-epoch dicts).
 
     on_batch(epoch, batches_done) -> True asks to stop as SIGINT would (tests use it)."""
-    from .model import build_model, build_model_from_text
-    from . import darknet_weights
     cfg.validate()
     torch.set_num_threads(max(1, int(cfg.threads)))
     os.makedirs(cfg.out, exist_ok=True)
+    run = _set_up(cfg, resume, log)
+    run.model.train()
+    if run.start_epoch >= cfg.epochs:
+        log("[train] already trained %d of %d epochs" % (run.start_epoch, cfg.epochs))
+    with _Stop() as stop:
+        for epoch in range(run.start_epoch, cfg.epochs):
+            tally = _train_epoch(run, cfg, epoch, stop, on_batch, log)
+            if tally is None:          # interrupted inside the epoch; last.pt has its batches
+                return run.history
+            _end_epoch(run, cfg, epoch, tally, log)
+            if stop.requested:
+                log("[train] interrupted after epoch %d; resume with --resume" % (epoch + 1))
+                break
+    return run.history
+
+
+# -- set-up ------------------------------------------------------------------------------------
+def _set_up(cfg, resume, log):
+    """Model (new, pretrained or resumed), data, optimiser and loss of a training."""
     last_path, best_path = os.path.join(cfg.out, "last.pt"), os.path.join(cfg.out, "best.pt")
-    history, best_map, start_epoch, skip_batches = [], -1.0, 0, 0
-    state = None
+    history, best_map, start_epoch, skip_batches, state = [], -1.0, 0, 0, None
     if resume:
-        if not os.path.exists(last_path):
-            raise TrainConfigError("resume: %s does not exist (nothing to resume)" % last_path)
-        state = ckpt_io.load_checkpoint(last_path)
-        saved = TrainConfig.from_dict(state["train_config"])
-        # Keep the run's identity; allow a longer run (epochs) and operational changes.
-        for k in ("model", "batch_size", "lr", "lr_schedule", "lr_final_ratio", "warmup_epochs", "optimizer",
-                  "weight_decay", "img_size", "seed"):
-            setattr(cfg, k, getattr(saved, k))
-        cfg.augment = saved.augment
-        model = build_model_from_text(state["cfg"], name=state.get("name"))
-        model.load_state_dict(ckpt_io.unpack_state_dict(state["state_dict"]))
+        state, model = _resumed_model(cfg, last_path)
         history = list(state.get("history", []))
         best_map = float(state.get("best_map", -1.0))
         start_epoch = int(state["epoch"])
@@ -264,21 +298,7 @@ def train(cfg, resume=False, log=print, on_batch=None):
         log("[train] resuming %s at epoch %d, batch %d (best mAP@0.5 so far %.4f)"
             % (last_path, start_epoch + 1, skip_batches, best_map))
     else:
-        torch.manual_seed(cfg.seed)
-        model = build_model(cfg.model)
-        if cfg.pretrained:
-            if cfg.pretrained.endswith(".weights"):
-                try:
-                    darknet_weights.load_darknet_weights(model, cfg.pretrained)
-                    log("[train] started from %s (same cfg)" % cfg.pretrained)
-                except darknet_weights.WeightsError:
-                    darknet_weights.transfer_darknet_weights(model, cfg.pretrained, cfg.pretrained_classes)
-                    log("[train] started from %s (%d classes; new one-class heads)"
-                        % (cfg.pretrained, cfg.pretrained_classes))
-            else:
-                src = ckpt_io.load_checkpoint_model(cfg.pretrained)
-                model.load_state_dict(src.state_dict())
-                log("[train] started from checkpoint %s" % cfg.pretrained)
+        model = _new_model(cfg, log)
     batch = cfg.resolved_batch()
     train_set = YoloDataset(cfg.data, "train", cfg.img_size, augment=cfg.augment, seed=cfg.seed,
                             limit=cfg.limit_train or None)
@@ -289,101 +309,170 @@ def train(cfg, resume=False, log=print, on_batch=None):
         optimizer.load_state_dict(state["optimizer"])
         if state.get("rng"):
             torch.set_rng_state(state["rng"]["torch"])
-    loss_fn = YoloLoss(model)
-    bf16 = use_bf16(cfg)
     n_batches = math.ceil(len(train_set) / batch)
     if cfg.max_batches:
         n_batches = min(n_batches, cfg.max_batches)
+    run = _Run(model=model, optimizer=optimizer, loss_fn=YoloLoss(model), train_set=train_set, val_set=val_set,
+               batch=batch, n_batches=n_batches, bf16=use_bf16(cfg), last_path=last_path, best_path=best_path,
+               history=history, best_map=best_map, start_epoch=start_epoch, skip_batches=skip_batches, state=state)
     log("[train] %s: %d parameters, %d training / %d validation images, batch %d, %d batches per epoch, "
         "lr %g (%s), %s, %d threads" % (model.name, model.summary()["parameters"], len(train_set), len(val_set),
-                                        batch, n_batches, cfg.lr, cfg.lr_schedule, "bf16 autocast" if bf16 else "fp32",
-                                        cfg.threads))
-    model.train()
-    if start_epoch >= cfg.epochs:
-        log("[train] already trained %d of %d epochs" % (start_epoch, cfg.epochs))
-    with _Stop() as stop:
-        for epoch in range(start_epoch, cfg.epochs):
-            train_set.set_epoch(epoch)
-            gen = torch.Generator().manual_seed(cfg.seed * 1000003 + epoch)
-            order = torch.randperm(len(train_set), generator=gen).tolist()
-            loader = torch.utils.data.DataLoader(
-                torch.utils.data.Subset(train_set, order[skip_batches * batch:]), batch_size=batch,
-                shuffle=False, num_workers=cfg.workers, collate_fn=collate, drop_last=False)
-            partial = state.get("partial") if (state is not None and skip_batches) else None
-            sums = np.array(partial["sums"]) if partial else np.zeros(4)
-            seen_batches = int(partial["batches"]) if partial else 0
-            t0 = time.time() - (partial["seconds"] if partial else 0.0)
+                                        batch, n_batches, cfg.lr, cfg.lr_schedule,
+                                        "bf16 autocast" if run.bf16 else "fp32", cfg.threads))
+    return run
+
+
+def _resumed_model(cfg, last_path):
+    """(last.pt's state, its model); the run's identity in ``cfg`` is last.pt's."""
+    from .model import build_model_from_text
+    if not os.path.exists(last_path):
+        raise TrainConfigError("resume: %s does not exist (nothing to resume)" % last_path)
+    state = ckpt_io.load_checkpoint(last_path)
+    saved = TrainConfig.from_dict(state["train_config"])
+    # Keep the run's identity; allow a longer run (epochs) and operational changes.
+    for k in ("model", "batch_size", "lr", "lr_schedule", "lr_final_ratio", "warmup_epochs", "optimizer",
+              "weight_decay", "img_size", "seed"):
+        setattr(cfg, k, getattr(saved, k))
+    cfg.augment = saved.augment
+    model = build_model_from_text(state["cfg"], name=state.get("name"))
+    model.load_state_dict(ckpt_io.unpack_state_dict(state["state_dict"]))
+    return state, model
+
+
+def _new_model(cfg, log):
+    """cfg.model seeded with cfg.seed, from cfg.pretrained (.weights or a checkpoint) when given."""
+    from .model import build_model
+    from . import darknet_weights
+    torch.manual_seed(cfg.seed)
+    model = build_model(cfg.model)
+    if not cfg.pretrained:
+        return model
+    if not cfg.pretrained.endswith(".weights"):
+        src = ckpt_io.load_checkpoint_model(cfg.pretrained)
+        model.load_state_dict(src.state_dict())
+        log("[train] started from checkpoint %s" % cfg.pretrained)
+        return model
+    try:
+        darknet_weights.load_darknet_weights(model, cfg.pretrained)
+        log("[train] started from %s (same cfg)" % cfg.pretrained)
+    except darknet_weights.WeightsError:
+        darknet_weights.transfer_darknet_weights(model, cfg.pretrained, cfg.pretrained_classes)
+        log("[train] started from %s (%d classes; new one-class heads)" % (cfg.pretrained, cfg.pretrained_classes))
+    return model
+
+
+# -- one epoch ---------------------------------------------------------------------------------
+def _epoch_loader(run, cfg, epoch):
+    """The epoch's batches in its (seed, epoch) order, from the first batch not done yet."""
+    run.train_set.set_epoch(epoch)
+    gen = torch.Generator().manual_seed(cfg.seed * 1000003 + epoch)
+    order = torch.randperm(len(run.train_set), generator=gen).tolist()
+    return torch.utils.data.DataLoader(
+        torch.utils.data.Subset(run.train_set, order[run.skip_batches * run.batch:]), batch_size=run.batch,
+        shuffle=False, num_workers=cfg.workers, collate_fn=collate, drop_last=False)
+
+
+def _epoch_tally(run):
+    """The tally of the epoch so far: the resumed one's partial sums, else zeros."""
+    partial = run.state.get("partial") if (run.state is not None and run.skip_batches) else None
+    sums = np.array(partial["sums"]) if partial else np.zeros(4)
+    return _EpochTally(sums=sums, batches=int(partial["batches"]) if partial else 0,
+                       t0=time.time() - (partial["seconds"] if partial else 0.0))
+
+
+def _train_step(run, cfg, imgs, targets, lr):
+    """One optimiser step at ``lr``; the loss parts, or None when the loss is not finite (no step)."""
+    for g in run.optimizer.param_groups:
+        g["lr"] = lr
+    imgs = imgs.contiguous(memory_format=torch.channels_last)
+    with torch.autocast("cpu", dtype=torch.bfloat16, enabled=run.bf16):
+        heads = run.model(imgs)
+    loss, parts = run.loss_fn([h.float() for h in heads], targets, imgs.shape[2:])
+    if not torch.isfinite(loss):
+        return None
+    run.optimizer.zero_grad(set_to_none=True)
+    loss.backward()
+    torch.nn.utils.clip_grad_norm_(run.model.parameters(), cfg.grad_clip)
+    run.optimizer.step()
+    return parts
+
+
+def _train_epoch(run, cfg, epoch, stop, on_batch, log):
+    """The epoch's batches; its _EpochTally, or None when a stop request ended it (last.pt saved)."""
+    loader = _epoch_loader(run, cfg, epoch)
+    tally = _epoch_tally(run)
+    last_save = time.time()
+    bar = _bar(cfg, run.n_batches, run.skip_batches, "epoch %d/%d" % (epoch + 1, cfg.epochs))
+    b_idx = run.skip_batches
+    for imgs, targets, _ in loader:
+        if b_idx >= run.n_batches:
+            break
+        lr = lr_at(cfg, epoch + b_idx / run.n_batches)
+        parts = _train_step(run, cfg, imgs, targets, lr)
+        if parts is not None:
+            tally.sums += parts.numpy()
+            tally.batches += 1
+        b_idx += 1
+        if on_batch is not None and on_batch(epoch, b_idx):
+            stop.requested = True
+        if bar is not None:
+            bar.update(1)
+            bar.set_postfix(loss="%.3f" % (tally.sums[3] / max(tally.batches, 1)), lr="%.1e" % lr)
+        due = cfg.checkpoint_minutes and time.time() - last_save > 60 * cfg.checkpoint_minutes
+        if (due or stop.requested) and b_idx < run.n_batches:
+            _save_state(run.last_path, run.model, epoch, run.optimizer, run.history, cfg, run.best_map, b_idx,
+                        dict(sums=tally.sums.tolist(), batches=tally.batches, seconds=time.time() - tally.t0))
             last_save = time.time()
-            bar = _bar(cfg, n_batches, skip_batches, "epoch %d/%d" % (epoch + 1, cfg.epochs))
-            b_idx = skip_batches
-            for imgs, targets, _ in loader:
-                if b_idx >= n_batches:
-                    break
-                lr = lr_at(cfg, epoch + b_idx / n_batches)
-                for g in optimizer.param_groups:
-                    g["lr"] = lr
-                imgs = imgs.contiguous(memory_format=torch.channels_last)
-                with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
-                    heads = model(imgs)
-                loss, parts = loss_fn([h.float() for h in heads], targets, imgs.shape[2:])
-                if torch.isfinite(loss):
-                    optimizer.zero_grad(set_to_none=True)
-                    loss.backward()
-                    torch.nn.utils.clip_grad_norm_(model.parameters(), cfg.grad_clip)
-                    optimizer.step()
-                    sums += parts.numpy()
-                    seen_batches += 1
-                b_idx += 1
-                if on_batch is not None and on_batch(epoch, b_idx):
-                    stop.requested = True
-                if bar is not None:
-                    bar.update(1)
-                    bar.set_postfix(loss="%.3f" % (sums[3] / max(seen_batches, 1)), lr="%.1e" % lr)
-                due = cfg.checkpoint_minutes and time.time() - last_save > 60 * cfg.checkpoint_minutes
-                if (due or stop.requested) and b_idx < n_batches:
-                    _save_state(last_path, model, epoch, optimizer, history, cfg, best_map, b_idx,
-                                dict(sums=sums.tolist(), batches=seen_batches, seconds=time.time() - t0))
-                    last_save = time.time()
-                    if stop.requested:
-                        if bar is not None:
-                            bar.close()
-                        log("[train] interrupted in epoch %d after batch %d; saved %s (resume with --resume)"
-                            % (epoch + 1, b_idx, last_path))
-                        return history
-            if bar is not None:
-                bar.close()
-            skip_batches, state = 0, None
-            mean = sums / max(seen_batches, 1)
-            rec = dict(epoch=epoch + 1, loss=float(mean[3]), box=float(mean[0]), obj=float(mean[1]),
-                       cls=float(mean[2]), lr=float(lr_at(cfg, epoch + 1 - 1e-9)), seconds=time.time() - t0,
-                       val_map50=None)
-            if (epoch + 1) % cfg.val_every == 0 or epoch + 1 == cfg.epochs:
-                tv = time.time()
-                m = validate_model(model, val_set, cfg.val_conf_threshold, DetectorConfig.nms_threshold)
-                r50 = m["iou_0.50"]
-                rec.update(val_map50=r50["ap"], val_map25=m["iou_0.25"]["ap"], val_map75=m["iou_0.75"]["ap"],
-                           val_precision50=r50["precision"], val_recall50=r50["recall"],
-                           val_seconds=time.time() - tv)
-                if r50["ap"] is not None and r50["ap"] > best_map:
-                    best_map = r50["ap"]
-                    ckpt_io.save_model(best_path, model, dtype="fp32",
-                                       meta=dict(epoch=epoch + 1, val_map50=best_map, train_config=cfg.to_dict()))
-                    rec["best"] = True
-            history.append(rec)
-            _save_state(last_path, model, epoch + 1, optimizer, history, cfg, best_map, 0, None)
-            _write_json(os.path.join(cfg.out, "history.json"), history)
-            try:
-                plot_history(history, os.path.join(cfg.out, "curves.png"), "%s on %s" % (model.name, cfg.data))
-            except Exception as exc:  # plotting is a convenience
-                log("[train] could not draw curves.png: %s" % exc)
-            log("[train] epoch %d/%d: loss %.4f (box %.4f obj %.4f) val mAP@0.5 %s P %s R %s  %.0f s%s"
-                % (epoch + 1, cfg.epochs, rec["loss"], rec["box"], rec["obj"], _f(rec.get("val_map50")),
-                   _f(rec.get("val_precision50")), _f(rec.get("val_recall50")), rec["seconds"],
-                   "  (best)" if rec.get("best") else ""))
             if stop.requested:
-                log("[train] interrupted after epoch %d; resume with --resume" % (epoch + 1))
-                break
-    return history
+                if bar is not None:
+                    bar.close()
+                log("[train] interrupted in epoch %d after batch %d; saved %s (resume with --resume)"
+                    % (epoch + 1, b_idx, run.last_path))
+                return None
+    if bar is not None:
+        bar.close()
+    run.skip_batches, run.state = 0, None
+    return tally
+
+
+# -- evaluation, checkpoints, curves -------------------------------------------------------------
+def _end_epoch(run, cfg, epoch, tally, log):
+    """The epoch's history record, validation (and best.pt), last.pt, history.json, curves.png."""
+    mean = tally.sums / max(tally.batches, 1)
+    rec = dict(epoch=epoch + 1, loss=float(mean[3]), box=float(mean[0]), obj=float(mean[1]),
+               cls=float(mean[2]), lr=float(lr_at(cfg, epoch + 1 - 1e-9)), seconds=time.time() - tally.t0,
+               val_map50=None)
+    if (epoch + 1) % cfg.val_every == 0 or epoch + 1 == cfg.epochs:
+        _validate_epoch(run, cfg, epoch, rec)
+    run.history.append(rec)
+    _save_state(run.last_path, run.model, epoch + 1, run.optimizer, run.history, cfg, run.best_map, 0, None)
+    _write_json(os.path.join(cfg.out, "history.json"), run.history)
+    _draw_curves(run, cfg, log)
+    log("[train] epoch %d/%d: loss %.4f (box %.4f obj %.4f) val mAP@0.5 %s P %s R %s  %.0f s%s"
+        % (epoch + 1, cfg.epochs, rec["loss"], rec["box"], rec["obj"], _f(rec.get("val_map50")),
+           _f(rec.get("val_precision50")), _f(rec.get("val_recall50")), rec["seconds"],
+           "  (best)" if rec.get("best") else ""))
+
+
+def _validate_epoch(run, cfg, epoch, rec):
+    """Validation AP into ``rec``; best.pt when the mAP@0.5 is the best so far."""
+    tv = time.time()
+    m = validate_model(run.model, run.val_set, cfg.val_conf_threshold, DetectorConfig.nms_threshold)
+    r50 = m["iou_0.50"]
+    rec.update(val_map50=r50["ap"], val_map25=m["iou_0.25"]["ap"], val_map75=m["iou_0.75"]["ap"],
+               val_precision50=r50["precision"], val_recall50=r50["recall"], val_seconds=time.time() - tv)
+    if r50["ap"] is not None and r50["ap"] > run.best_map:
+        run.best_map = r50["ap"]
+        ckpt_io.save_model(run.best_path, run.model, dtype="fp32",
+                           meta=dict(epoch=epoch + 1, val_map50=run.best_map, train_config=cfg.to_dict()))
+        rec["best"] = True
+
+
+def _draw_curves(run, cfg, log):
+    try:
+        plot_history(run.history, os.path.join(cfg.out, "curves.png"), "%s on %s" % (run.model.name, cfg.data))
+    except Exception as exc:  # plotting is a convenience
+        log("[train] could not draw curves.png: %s" % exc)
 
 
 def _f(v):
