@@ -15,4 +15,8 @@ and 4x4 transforms in, dicts out; nodes/tree_fusion converts the messages.
 | session.py | the state of a run: frames in, trees and perception.json out |
 | perception_json.py | the perception.json document (contracts.md) and its atomic write |
 | draw.py | example frames with boxes and heights |
+| examples.py | which fused frames become example frames, and their PNGs |
+| save.py | the ~save service: perception.json + examples, and its answer |
+| throttled_log.py | one error line per problem and period; callbacks that log instead of dying |
+| ros_conversions.py | orchard_msgs <-> the records above (message modules only, no rospy) |
 """
