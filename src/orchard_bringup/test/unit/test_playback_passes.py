@@ -91,6 +91,14 @@ def test_the_mapper_answers_with_the_map_of_the_cloud():
     assert t.frame_log.missed == {}
 
 
+def test_a_wait_for_a_frame_that_was_not_sent_returns_at_once():
+    logs = Logs()
+    t = AnswerTracker(answer_timeout=5.0, max_missed_answers=3, log=logs)
+    start = time.time()
+    t.wait(YOLO)                              # the frame was skipped (it did not decode)
+    assert time.time() - start < 1.0 and logs == [] and t.frame_log.missed == {}
+
+
 def test_a_silent_detector_is_missed_then_no_longer_waited_for():
     logs = Logs()
     t = AnswerTracker(answer_timeout=0.1, max_missed_answers=2, log=logs)

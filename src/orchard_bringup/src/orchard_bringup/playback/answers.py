@@ -65,6 +65,8 @@ class AnswerTracker:
         deadline = time.time() + self.answer_timeout
         with self.cond:
             stamp = self.pending.get(detector)
+            if stamp is None:
+                return  # its frame was not sent (a compressed image that did not decode): nothing is owed
             while detector not in self.answered and detector not in self.disabled and time.time() < deadline \
                     and not self.is_shutdown():
                 self.cond.wait(0.1)
