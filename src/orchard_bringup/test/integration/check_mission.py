@@ -1,11 +1,13 @@
 #!/usr/bin/env python3
-"""Rostest check of mission.test and mission_plan_failure.test: waits for the mission executive to
+"""Rostest check of mission.test and mission_faults.test: waits for the mission executive to
 end (its latched ~state DONE or ABORTED and mission.json saying so), then checks mission.json, the
 bag, the map and the recording topics against the parameters:
 
 ~output (folder), ~timeout (s, wall), ~expect_skipped (list of tour indices that must be skipped;
 [] = every waypoint visited), ~unseen_allowed (int: how many true trees may be seen by no visited
-waypoint within ~max_range inside ~hfov_deg; 0 = every tree seen).
+waypoint within ~max_range inside ~hfov_deg; 0 = every tree seen), ~kill_at_first_hover (a node
+killed with rosnode kill when the first recording starts; "" = none), ~expect_stopped (perception
+methods mission.json must report stopped; every other method that ran must have answered).
 """
 import json
 import math
@@ -15,6 +17,7 @@ import time
 import unittest
 
 import rosbag
+import rosnode
 import rospy
 import rostest
 from orchard_msgs.msg import RecordingGate
@@ -41,9 +44,19 @@ class MissionTest(unittest.TestCase):
         cls.unseen_allowed = int(rospy.get_param("~unseen_allowed", 0))
         cls.max_range = float(rospy.get_param("~max_range", 3.0))
         cls.hfov = float(rospy.get_param("~hfov_deg", 87.0))
+        cls.expect_stopped = list(rospy.get_param("~expect_stopped", []))
+        victim = rospy.get_param("~kill_at_first_hover", "")
         cls.recording_seen = []
         cls.waypoint_ids = set()
-        rospy.Subscriber("/mission/recording", RecordingGate, lambda m: cls.recording_seen.append(m))
+        cls.killed = []
+
+        def on_recording(m):
+            cls.recording_seen.append(m)
+            if victim and m.recording and not cls.killed:
+                cls.killed = rosnode.kill_nodes([victim])[0] or ["(nothing killed)"]
+                rospy.loginfo("[check_mission] killed %s at the first hover", victim)
+
+        rospy.Subscriber("/mission/recording", RecordingGate, on_recording)
         rospy.Subscriber("/mission/waypoint", Int32, lambda m: cls.waypoint_ids.add(m.data))
         states = []
         rospy.Subscriber("/mission/state", String, lambda m: states.append(m.data))
@@ -141,6 +154,20 @@ class MissionTest(unittest.TestCase):
         self.assertEqual(stamps, sorted(stamps), "recording switches out of time order")
         visited_ids = {w["tree_id"] for w in self.mission["waypoints"] if w["status"] == "visited"}
         self.assertTrue(visited_ids <= self.waypoint_ids | {-1}, (visited_ids, self.waypoint_ids))
+
+    def test_perception_methods_answered_or_reported_stopped(self):
+        perception = self.mission["mission"].get("perception") or {}
+        for method in self.expect_stopped:
+            h = perception.get(method) or {}
+            self.assertTrue(h.get("stopped"), "%s not reported stopped: %s" % (method, h))
+            self.assertIn("stopped answering", " ".join(t for _, t in self.mission["mission"]["events"]))
+            self.assertLessEqual(h["frames_answered"], h["frames_sent"])
+            with open(os.path.join(self.output, "report.md")) as f:
+                self.assertIn("**stopped**", f.read())
+        for method, h in perception.items():
+            if method not in self.expect_stopped and h.get("ran"):
+                self.assertFalse(h["stopped"], "%s reported stopped: %s" % (method, h))
+                self.assertGreater(h["frames_answered"], 0, method)
 
     def test_paths_and_planning(self):
         m = self.mission["mission"]

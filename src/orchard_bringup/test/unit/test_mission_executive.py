@@ -9,13 +9,15 @@ import pytest
 from orchard_bringup.mission.config import MissionConfig
 from orchard_bringup.mission.executive import MissionExecutive, ScoutResult
 from orchard_bringup.mission.geometry import Pose, TreeEstimate
+from orchard_bringup.mission.perception_health import PerceptionHealth
 from orchard_bringup.mission.planning import PlanReply
 
 
 class FakePorts:
     """A drone that teleports; a planner that returns the straight line below `ceiling`."""
 
-    def __init__(self, trees=3, fly_fail_at=(), stop_after_hovers=None, fusion=None, report_ok=True):
+    def __init__(self, trees=3, fly_fail_at=(), stop_after_hovers=None, fusion=None, report_ok=True,
+                 yolo_dies_after_hovers=None):
         self.t = 0.0
         self.here = Pose(-2.0, 0.0, 0.0)
         self.home_pose = Pose(-2.0, 0.0, 0.0)
@@ -32,6 +34,10 @@ class FakePorts:
         self.camera_log = []
         self.trail_pts = []
         self.stop = False
+        # Each hover sends one frame to each method; YOLO's node dies when hover yolo_dies_after_hovers starts
+        # recording (it answers no frame of that hover).
+        self.health = PerceptionHealth({"pcp": ("/depth", "/pcp/detections"), "yolo": ("/rgb", "/yolo/detections")})
+        self.yolo_dies_after_hovers = yolo_dies_after_hovers
 
     def wait_ready(self): pass
     def world(self): return {"rows": 1, "trees_per_row": len(self.trees)}
@@ -67,8 +73,17 @@ class FakePorts:
 
     def camera(self, on): self.camera_log.append(on)
 
+    def _yolo_alive(self):
+        return self.yolo_dies_after_hovers is None or len(self.recording_log) < 2 * self.yolo_dies_after_hovers - 1
+
     def recording(self, on, tree_id):
         self.recording_log.append((on, tree_id))
+        if on:
+            for frames, answers, answering in (("/depth", "/pcp/detections", True),
+                                               ("/rgb", "/yolo/detections", self._yolo_alive())):
+                self.health.on_message(frames, self.t, True, self.t, self.t)
+                if answering:
+                    self.health.on_message(answers, self.t, True, self.t, self.t)
         if not on:
             self.hovers.append(tree_id)
             if self.stop_after_hovers is not None and len(self.hovers) >= self.stop_after_hovers:
@@ -92,6 +107,10 @@ class FakePorts:
         self.bag_closed += 1
         return "/x/mission.bag"
 
+    def perception_check(self):
+        return self.health.check(self.t, self.t, {"pcp": True, "yolo": self._yolo_alive()})
+
+    def perception_summary(self): return self.health.summary()
     def collisions(self): return 0
     def flown(self): return float(len(self.trail_pts))
     def trail(self): return list(self.trail_pts)
@@ -128,6 +147,19 @@ def test_nominal_mission_visits_every_tree_and_reports(tmp_path):
     assert len(on_disk["paths"]["planned"]) == 4
     # The tour starts at the snake's end nearer to the drone (at x = -1 after scouting).
     assert on_disk["waypoints"][0]["pose"][0] == pytest.approx(0.0)
+
+
+def test_a_perception_node_that_dies_is_reported_and_the_mission_goes_on(tmp_path):
+    ports = FakePorts(yolo_dies_after_hovers=2)
+    _, on_disk = run(tmp_path, ports)
+    m = on_disk["mission"]
+    assert m["finished"] and [w["status"] for w in on_disk["waypoints"]] == ["visited"] * 3
+    yolo, pcp = m["perception"]["yolo"], m["perception"]["pcp"]
+    assert (yolo["frames_sent"], yolo["frames_answered"], yolo["stopped"]) == (3, 1, True)
+    assert yolo["stopped_at_s"] == on_disk["waypoints"][0]["hover"][0]     # its last answer
+    assert (pcp["frames_sent"], pcp["frames_answered"], pcp["stopped"]) == (3, 3, False)
+    stops = [text for _, text in m["events"] if "stopped answering" in text]
+    assert len(stops) == 1 and stops[0].startswith("yolo stopped answering: its node is gone")
 
 
 def test_a_waypoint_whose_plans_all_fail_is_skipped_and_the_rest_visited(tmp_path):

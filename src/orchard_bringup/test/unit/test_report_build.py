@@ -73,6 +73,23 @@ def test_tree_seen_once_detected_but_not_scored(tmp_path):
     assert h["mean_error_cm"] == pytest.approx(7.5)  # |-10| and |5| only
 
 
+def test_a_perception_method_that_stopped_is_in_the_mission_table(tmp_path):
+    folder = fx.write_inputs(tmp_path)
+    m = fx.mission()
+    m["mission"]["perception"] = {
+        "yolo": {"ran": True, "frames_sent": 30, "frames_answered": 6, "stopped": True, "stopped_at_s": 41.5,
+                 "stopped_reason": "its node is gone (nothing publishes /yolo/detections)"},
+        "pcp": {"ran": True, "frames_sent": 30, "frames_answered": 30, "stopped": False},
+        "none": {"ran": False, "frames_sent": 30, "frames_answered": 0, "stopped": False}}
+    fx.write_json(os.path.join(folder, "mission.json"), m)
+    write_report(folder)
+    text = open(os.path.join(folder, "report.md")).read()
+    assert "| YOLO (frames sent while recording) | 6 of 30 frames answered; **stopped** after 41.5 s (sim): " \
+           "its node is gone (nothing publishes /yolo/detections) |" in text
+    assert "| PCP (frames sent while recording) | 30 of 30 frames answered |" in text
+    assert "NONE" not in text                                   # a method that never ran is not listed
+
+
 def test_height_figures_of_perception_json_preferred(tmp_path):
     folder = fx.write_inputs(tmp_path)
     p = fx.perception()

@@ -23,6 +23,8 @@ plain fakes). Times are sim seconds unless named wall.
     save_fusion(timeout_wall_s) -> (True | False | None, message)   None: the service is missing
     write_report(output) -> (ok, message)
     close_bag() -> path | None        close the recording (None: nothing recorded)
+    perception_check() -> [(method, reason)]   the perception methods that stopped answering now
+    perception_summary() -> dict      per method: frames sent while recording, answered, stopped when
     collisions() -> int; flown() -> m; trail() -> [(x, y, z)]; voxels() -> (N, 3) or None
     stopping() -> bool                shutdown requested (Ctrl-C, node killed)
 """
@@ -185,6 +187,7 @@ class MissionExecutive:
                 continue
             consecutive_failures = 0
             self._go(State.HOVERING)
+            self._check_perception()   # before the frames: which methods run now
             if not cfg.camera_in_transit:
                 self.ports.camera(True)
             self.ports.sleep(cfg.settle_time)
@@ -196,8 +199,14 @@ class MissionExecutive:
                 self.ports.recording(False, -1)
             wp.hover = [t0, self.ports.now()]
             wp.status = VISITED
+            self._check_perception()
             if not cfg.camera_in_transit:
                 self.ports.camera(False)
+
+    def _check_perception(self):
+        """Says at once when a perception method stops answering; the mission goes on without it."""
+        for method, reason in self.ports.perception_check():
+            self._event("%s stopped answering: %s; the mission goes on without it" % (method, reason))
 
     def _return_and_land(self):
         rec, cfg = self.record, self.cfg
@@ -257,6 +266,8 @@ class MissionExecutive:
             self._event("tree fusion not saved: %s" % message)
         self._go(State.REPORTING)
         rec.collisions = max(rec.collisions, int(self.ports.collisions()))
+        self._check_perception()
+        rec.perception = self.ports.perception_summary()
         rec.finished = True
         self._finalise_times()
         self._top_view()
@@ -298,6 +309,10 @@ class MissionExecutive:
         try:
             self._collection_done()
         except Exception:
+            pass
+        try:
+            self.record.perception = self.ports.perception_summary()
+        except Exception:  # the summary must not hide the fault that stopped the mission
             pass
         self._close_bag()
 

@@ -16,4 +16,10 @@ class MissionNodeParams(ScoutFlightParams):
                                      low=0.0, low_open=True)
     bag_compression: str = param("lz4", "chunk compression of mission.bag: none | lz4 | bz2 (checked by "
                                  "ros_io.bag_recorder)")
+    pcp_frames_topic: str = param("/camera/depth/color/points", "PCP's input: the frames it is sent while "
+                                  "recording (perception.launch pcp_input)")
+    yolo_frames_topic: str = param("/camera/color/image_raw", "YOLO's input: the frames it is sent while recording")
+    perception_silence_timeout: float = param(30.0, "s of wall time a perception method may leave the frames "
+                                              "sent to it unanswered before it counts as stopped",
+                                              low=0.0, low_open=True)
     collection: dict = param({}, "~collection/*: config.MissionConfig")

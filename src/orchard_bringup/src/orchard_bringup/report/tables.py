@@ -155,6 +155,14 @@ def mission_table(report):
              ["collection path (m)", num(lengths.get("collection"), "%.1f")]]
     if lengths.get("lane_pass") is not None:
         rows.append(["lane pass path (m)", num(lengths.get("lane_pass"), "%.1f")])
+    for method, h in sorted((m.get("perception") or {}).items()):
+        if not isinstance(h, dict) or not h.get("ran"):
+            continue
+        text = "%s of %s frames answered" % (num(h.get("frames_answered")), num(h.get("frames_sent")))
+        if h.get("stopped"):
+            text += "; **stopped** after %s s (sim): %s" % (num(h.get("stopped_at_s"), "%.1f"),
+                                                           h.get("stopped_reason") or DASH)
+        rows.append(["%s (frames sent while recording)" % method.upper(), text])
     planning = m.get("planning") or {}
     if planning:
         rows.append(["planning (segments, retries, median / p95 ms)", "%s, %s, %s / %s" % (

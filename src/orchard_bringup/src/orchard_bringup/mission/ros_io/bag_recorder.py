@@ -14,6 +14,7 @@ and camera_info before each hover (PREROLL_TOPICS) is written when its recording
 """
 import collections
 import os
+import struct
 import threading
 
 import rosbag
@@ -38,6 +39,15 @@ ANSWERS = {"/pcp/detections", "/yolo/detections"}
 # came before (without them a replay cannot place that frame as the live run did).
 PREROLL_TOPICS = {"/tf", "/odom", "/camera/color/camera_info", "/camera/depth/camera_info"}
 PREROLL = 1.0   # s of ROS time
+
+
+def header_stamp(msg):
+    """The header stamp (s) of a message whose first field is a std_msgs/Header, also of a
+    rospy.AnyMsg (its serialised bytes start with seq, secs, nsecs) without deserialising it."""
+    if isinstance(msg, rospy.AnyMsg):
+        seq, secs, nsecs = struct.unpack_from("<3I", msg._buff, 0)
+        return secs + 1e-9 * nsecs
+    return msg.header.stamp.to_sec()
 
 
 def gate_message(on, tree_id=-1):
@@ -73,6 +83,7 @@ class BagRecorder:
         self.preroll = collections.deque()   # (ROS time received, topic, msg) while not recording
         self.topics = list(topics or DEFAULT_TOPICS)
         self.subs = []
+        self.observer = None   # observer(topic, msg, recording): sees every message (perception health)
 
     def start(self):
         """Subscribes (once). Call it after the node's typed waits on these topics (camera_info at
@@ -99,6 +110,11 @@ class BagRecorder:
             rospy.logwarn_throttle(5.0, "[mission] bag: %s not written: %s" % (topic, exc))
 
     def _cb(self, msg, topic):
+        if self.observer is not None:
+            try:
+                self.observer(topic, msg, self.recording)
+            except Exception as exc:  # the observer's fault must not stop the recording
+                rospy.logwarn_throttle(5.0, "[mission] perception health: %s not counted: %s" % (topic, exc))
         with self.lock:
             if topic in LATCHED:
                 self.latched[topic] = msg

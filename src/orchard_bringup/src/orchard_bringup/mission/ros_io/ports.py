@@ -4,6 +4,7 @@ the camera and the map through orchard_bringup.flight (one implementation with s
 import importlib
 import math
 import os
+import threading
 import time
 
 import rospy
@@ -25,10 +26,13 @@ from ...flight.topics import Latest
 from ..executive import ScoutResult
 from ..geometry import Pose
 from ..planning import PlanReply
+from ..perception_health import PerceptionHealth
 from ...recording_gate import GATE_TOPIC
-from .bag_recorder import gate_message
+from .bag_recorder import gate_message, header_stamp
 
 NAME = "[mission]"
+PCP_ANSWERS = "/pcp/detections"     # the contract's detection topics (DESIGN.md)
+YOLO_ANSWERS = "/yolo/detections"
 
 
 def pose_of(p):
@@ -59,6 +63,14 @@ class RosPorts:
         self.pub_waypoint.publish(Int32(-1))
         self._truth_msg = None
         self._home = None
+        # Perception health, counted from the messages the bag recorder receives anyway.
+        self.health = PerceptionHealth({"pcp": (params.pcp_frames_topic, PCP_ANSWERS),
+                                        "yolo": (params.yolo_frames_topic, YOLO_ANSWERS)},
+                                       params.perception_silence_timeout)
+        self._health_lock = threading.Lock()
+        self._health_topics = set(self.health.topics())
+        recorder.topics.extend(t for t in sorted(self._health_topics) if t not in recorder.topics)
+        recorder.observer = self._observe
 
     # --- set-up ----------------------------------------------------------------------------
     def wait_ready(self):
@@ -176,6 +188,32 @@ class RosPorts:
 
     def land(self):
         return drone.land()
+
+    # --- perception health -----------------------------------------------------------------
+    def _observe(self, topic, msg, recording):
+        if topic in self._health_topics:
+            with self._health_lock:
+                self.health.on_message(topic, header_stamp(msg), recording, time.time(), rospy.get_time())
+
+    def _answer_publishers(self):
+        """{method: whether a node publishes its answers now}; None when the master cannot say."""
+        try:
+            code, _, state = rospy.get_master().getSystemState()
+        except Exception:  # the master is gone: nothing can be said
+            return None
+        if code != 1:
+            return None
+        publishers = {topic: nodes for topic, nodes in state[0]}
+        return {name: bool(publishers.get(m.answer_topic)) for name, m in self.health.methods.items()}
+
+    def perception_check(self):
+        alive = self._answer_publishers()
+        with self._health_lock:
+            return self.health.check(time.time(), rospy.get_time(), alive)
+
+    def perception_summary(self):
+        with self._health_lock:
+            return self.health.summary()
 
     # --- outputs ---------------------------------------------------------------------------
     def save_map(self, path):
