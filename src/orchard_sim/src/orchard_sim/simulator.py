@@ -168,7 +168,9 @@ class Simulator:
     def set_camera_enabled(self, enabled):
         """Start or stop the streams; frames resume on the next k / fps after now."""
         if enabled and not self.camera_enabled:
-            self._next_frame = math.ceil(self.time / self._frame_period - 1e-6) * self._frame_period
+            # k / fps rounds below the accumulated clock by a few ns after an hour: never before now.
+            self._next_frame = max(self.time,
+                                   math.ceil(self.time / self._frame_period - 1e-6) * self._frame_period)
         self.camera_enabled = bool(enabled)
 
     # --- stepping ----------------------------------------------------------------------------
@@ -177,6 +179,7 @@ class Simulator:
         t_next = min(self._next_physics, self._next_odom)
         if self.camera_enabled:
             t_next = min(t_next, self._next_frame)
+        t_next = max(t_next, self.time)   # the clock never runs back (ROS nodes abort on it)
         dt = t_next - self.time
         result = StepResult(time=t_next)
         if dt > _EPS:

@@ -51,6 +51,20 @@ def test_frames_are_stamped_exactly_at_k_over_fps_and_none_is_skipped(world):
     assert np.allclose(stamps, np.arange(16) / 15.0, atol=1e-9)
 
 
+def test_the_clock_never_runs_back_when_the_camera_resumes_late_in_a_mission(world):
+    # After 4587 s of 1/200 s physics steps, 13761 / 3 Hz rounds a few ns below the clock: the
+    # frame is due now, not in the past (ROS's clock jumping back aborted a 10 x 30 mission).
+    sim = make_sim(world, small_camera(fps=3.0), enabled=False)
+    sim.time = sim._next_physics = sim._next_odom = sum([0.005] * 917400)
+    assert 13761 * (1.0 / 3.0) < sim.time
+    sim.set_camera_enabled(True)
+    last = sim.time
+    for _ in range(50):
+        t = sim.step().time
+        assert t >= last, (t, last)
+        last = t
+
+
 def test_disabled_camera_renders_nothing_and_resumes_on_the_frame_grid(world):
     sim = make_sim(world, small_camera(fps=10.0), enabled=False)
     while sim.time < 0.5:
