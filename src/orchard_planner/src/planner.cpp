@@ -393,6 +393,8 @@ std::string Planner::setConfig(const PlannerConfig& config)
                            config.max_distance_map_cells != config_.max_distance_map_cells ||
                            config.motion_check_fraction != config_.motion_check_fraction ||
                            config.grid_cell != config_.grid_cell;
+  if (rebuild_map && !map_ && distance_.ready())
+    return "the map was released (releaseMap): set it again before changing the collision model";
   config_ = config;
   if (rebuild_map && map_)
     return rebuild();

@@ -96,6 +96,10 @@ public:
   /// The same, taking the map without a copy.
   std::string setMap(std::unique_ptr<octomap::OcTree> tree);
   bool hasMap() const { return distance_.ready(); }
+  /// Frees the copy of the map kept for setConfig() (about 40 bytes per octree node: a 25 M-node
+  /// orchard map holds a gigabyte); planning goes on, on the distance map. A setConfig() that
+  /// changes the collision model then needs setMap() again.
+  void releaseMap() { map_.reset(); }
 
   PlanResult plan(const Pose& start, const Pose& goal, const PlanOptions& options = PlanOptions()) const;
 

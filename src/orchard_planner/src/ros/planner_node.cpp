@@ -209,6 +209,7 @@ void PlannerNode::adoptPending()
     return;
   }
   has_map_ = true;
+  planner_->releaseMap();  // the node never changes the collision model: the distance map is all it needs
   const Box3& b = planner_->bounds();
   const DistanceMap& d = planner_->distanceMap();
   ROS_INFO("[orchard_planner::PlannerNode::adoptPending] new map: %zu nodes, bounds x [%.2f, %.2f] y [%.2f, %.2f] "

@@ -271,6 +271,12 @@ TEST(Planner, RefusesInvalidStartAndGoal)
   ASSERT_EQ(planner.setConfig(big), "");
   r = planner.plan(Pose{ 4.3, 2.0, 1.5, 0.0 }, free_b);
   EXPECT_EQ(r.status, PlanStatus::START_IN_COLLISION) << r.message;
+  // Without its copy of the map the planner still plans, and refuses a new collision model.
+  planner.releaseMap();
+  r = planner.plan(Pose{ 4.3, 2.0, 1.5, 0.0 }, free_b);
+  EXPECT_EQ(r.status, PlanStatus::START_IN_COLLISION) << r.message;
+  EXPECT_NE(planner.setConfig(testConfig()).find("released"), std::string::npos);
+  EXPECT_EQ(planner.config().drone_radius, 0.7);
 }
 
 TEST(Planner, SameStartAndGoal)
