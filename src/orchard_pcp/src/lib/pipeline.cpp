@@ -1,5 +1,5 @@
-// Chains the stages in the configured order, times each, and runs the cluster checks and
-// measurements of the paper's section 6 (and the options beyond it).
+// Chains the stages in the configured order and times each; every cluster then goes through the
+// checks and measurements of the paper's section 6 and beyond (cluster_analysis.h).
 #include "orchard_pcp/pipeline.h"
 #include "orchard_pcp/stacked_merge.h"
 
@@ -9,12 +9,11 @@
 #include <ctime>
 #include <limits>
 
+#include "cluster_analysis.h"
 #include "orchard_pcp/stages.h"
 
 namespace orchard_pcp {
 namespace {
-
-constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
 double threadCpuMs() {
   timespec ts;
@@ -34,16 +33,6 @@ class Timer {
   std::chrono::steady_clock::time_point start_;
   double cpu_start_;
 };
-
-double median(std::vector<float>& v) {
-  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  const std::size_t m = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + m, v.end());
-  double hi = v[m];
-  if (v.size() % 2 == 1) return hi;
-  double lo = *std::max_element(v.begin(), v.begin() + m);
-  return 0.5 * (lo + hi);
-}
 
 }  // namespace
 
@@ -130,138 +119,6 @@ Eigen::Vector3f upFromPitch(double pitch_deg) {
 }
 
 Pipeline::Pipeline(const Config& config) : config_(config) { validate(config_); }
-
-namespace {
-
-// Measures one cluster and runs the checks of sec. 6 in the paper's order.
-void analyse(const Config& cfg, const Roi& roi, const Cloud& objects, const Result& res, TreeCluster& tc) {
-  const Eigen::Vector3f u = res.up;
-  const Eigen::Vector3f across = stages::acrossAxis(u);
-
-  tc.point_count = tc.indices.size();
-  Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max()), hi = -lo;
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  float h_lo = std::numeric_limits<float>::max(), h_hi = std::numeric_limits<float>::lowest();
-  float a_lo = h_lo, a_hi = h_hi;
-  float boundary = std::numeric_limits<float>::max();
-  for (int i : tc.indices) {
-    const Eigen::Vector3f p = objects[i].getVector3fMap();
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-    sum += p.cast<double>();
-    const float h = p.dot(u), a = p.dot(across);
-    h_lo = std::min(h_lo, h);
-    h_hi = std::max(h_hi, h);
-    a_lo = std::min(a_lo, a);
-    a_hi = std::max(a_hi, a);
-    boundary = std::min(boundary, roi.boundaryDistance(p));
-  }
-  tc.min = lo;
-  tc.max = hi;
-  tc.centroid = (sum / static_cast<double>(std::max<std::size_t>(1, tc.point_count))).cast<float>();
-  tc.extent = h_hi - h_lo;
-  tc.width = a_hi - a_lo;
-  tc.min_boundary_distance = boundary;
-  tc.height = tc.extent + cfg.height.offset;
-  tc.trunk_diameter = kNaN;
-  tc.crown_width = kNaN;
-  tc.ground_level = kNaN;
-
-  // Checks, in the paper's order (sec. 6).
-  if (tc.point_count < static_cast<std::size_t>(cfg.checks.min_points)) {
-    tc.status = ClusterStatus::kTooFewPoints;
-  } else if (boundary < cfg.checks.boundary_margin) {
-    tc.status = ClusterStatus::kPartial;
-  } else if (!(tc.extent > cfg.checks.min_height)) {
-    tc.status = ClusterStatus::kTooShort;
-  } else if (cfg.checks.taller_than_wide && !(tc.extent > tc.width)) {
-    tc.status = ClusterStatus::kWiderThanTall;
-  } else {
-    tc.status = ClusterStatus::kAccepted;
-  }
-  if (tc.status == ClusterStatus::kTooFewPoints) return;
-
-  // Stem: the mean of the cluster's bottom stem_depth metres, horizontally.
-  Eigen::Vector3d stem_sum = Eigen::Vector3d::Zero();
-  int stem_n = 0;
-  for (int i : tc.indices) {
-    const Eigen::Vector3f p = objects[i].getVector3fMap();
-    if (p.dot(u) <= h_lo + cfg.measure.stem_depth) {
-      stem_sum += p.cast<double>();
-      ++stem_n;
-    }
-  }
-  Eigen::Vector3f stem_mean = (stem_sum / std::max(1, stem_n)).cast<float>();
-  const Eigen::Vector3f stem_h = stem_mean - u * stem_mean.dot(u);
-
-  // Ground under the stem, along u: local ground points, else the plane, else the paper's offset.
-  double ground = h_lo - cfg.height.offset;
-  bool ground_known = false;
-  if (res.ground_found) {
-    const Eigen::Vector3f n = res.ground_plane.head<3>();
-    const float nu = n.dot(u);
-    if (std::fabs(nu) > 1e-3f) {
-      ground = -(n.dot(stem_h) + res.ground_plane[3]) / nu;
-      ground_known = true;
-    }
-  }
-  if (cfg.height.reference == HeightReference::kLocal && res.ground && !res.ground->empty()) {
-    std::vector<float> levels;
-    const float r2 = static_cast<float>(cfg.height.ground_radius * cfg.height.ground_radius);
-    for (const auto& g : res.ground->points) {
-      const Eigen::Vector3f gp = g.getVector3fMap();
-      const float gu = gp.dot(u);
-      if ((gp - u * gu - stem_h).squaredNorm() <= r2) levels.push_back(gu);
-    }
-    if (static_cast<int>(levels.size()) >= cfg.height.ground_min_points) {
-      ground = median(levels);
-      ground_known = true;
-    }
-  }
-  tc.ground_level = ground_known ? ground : kNaN;
-  tc.stem = stem_h + u * static_cast<float>(ground);
-  tc.distance = stem_h.norm();
-  if (cfg.height.reference != HeightReference::kOffset && ground_known) tc.height = h_hi - ground;
-
-  // Trunk diameter: width across the view of the slice at trunk_height above the ground, the
-  // group of points (split at gaps) nearest the stem.
-  if (cfg.measure.trunk) {
-    std::vector<float> s;
-    const double z0 = ground + cfg.measure.trunk_height - 0.5 * cfg.measure.trunk_band;
-    const double z1 = z0 + cfg.measure.trunk_band;
-    for (int i : tc.indices) {
-      const Eigen::Vector3f p = objects[i].getVector3fMap();
-      const float h = p.dot(u);
-      if (h >= z0 && h <= z1) s.push_back(p.dot(across));
-    }
-    if (static_cast<int>(s.size()) >= cfg.measure.trunk_min_points) {
-      std::sort(s.begin(), s.end());
-      const float stem_a = stem_h.dot(across);
-      std::size_t best_a = 0, best_b = 0;
-      float best_d = std::numeric_limits<float>::max();
-      for (std::size_t a = 0; a < s.size();) {
-        std::size_t b = a + 1;
-        while (b < s.size() && s[b] - s[b - 1] <= cfg.measure.trunk_gap) ++b;
-        const float d = stem_a < s[a] ? s[a] - stem_a : (stem_a > s[b - 1] ? stem_a - s[b - 1] : 0.0f);
-        if (d < best_d || (d == best_d && b - a > best_b - best_a)) {
-          best_d = d;
-          best_a = a;
-          best_b = b;
-        }
-        a = b;
-      }
-      if (static_cast<int>(best_b - best_a) >= cfg.measure.trunk_min_points)
-        tc.trunk_diameter = s[best_b - 1] - s[best_a];
-    }
-  }
-  // Crown width: twice the widest reach across the view from the stem axis.
-  if (cfg.measure.crown) {
-    const float stem_a = stem_h.dot(across);
-    tc.crown_width = 2.0 * std::max(a_hi - stem_a, stem_a - a_lo);
-  }
-}
-
-}  // namespace
 
 Result Pipeline::process(const Cloud& input, const FrameInfo& frame, bool keep) const {
   const Config& c = config_;
@@ -389,7 +246,7 @@ Result Pipeline::process(const Cloud& input, const FrameInfo& frame, bool keep) 
       TreeCluster& tc = res.clusters[i];
       tc.id = static_cast<int>(i);
       tc.indices = std::move(clusters[i]);
-      analyse(c, roi, *res.objects, res, tc);
+      analyseCluster(c, roi, *res.objects, res, tc);
     }
     stage("checks", t, res.accepted());
   }
