@@ -120,136 +120,174 @@ Eigen::Vector3f upFromPitch(double pitch_deg) {
 
 Pipeline::Pipeline(const Config& config) : config_(config) { validate(config_); }
 
+namespace {
+
+// Writes each stage's timing into the result and, when asked for, a copy of its output cloud.
+class StageLog {
+ public:
+  StageLog(Result& result, bool keep_clouds) : result_(result), keep_clouds_(keep_clouds) {}
+  void time(const char* name, const Timer& t, std::size_t points) {
+    result_.stages.push_back({name, t.ms(), t.cpuMs(), points});
+  }
+  void save(const char* name, const Cloud::Ptr& cloud) {
+    if (keep_clouds_) result_.stage_clouds[name] = Cloud::ConstPtr(new Cloud(*cloud));
+  }
+
+ private:
+  Result& result_;
+  bool keep_clouds_;
+};
+
+// The height axis: world up (from the frame, else from the configured pitch) or the camera's -y.
+Eigen::Vector3f heightAxis(const HeightConfig& height, const FrameInfo& frame) {
+  if (height.axis == HeightAxis::kGravity) return frame.has_up ? frame.up.normalized() : upFromPitch(height.pitch_deg);
+  return Eigen::Vector3f(0.0f, -1.0f, 0.0f);
+}
+
+void voxelize(const Cloud::Ptr& in, const VoxelConfig& voxel, Cloud& out) {
+  if (voxel.impl == Impl::kPcl)
+    stages::voxelPcl(in, voxel.leaf_size, out);
+  else
+    stages::voxelGrid(*in, voxel.leaf_size, out);
+}
+
+// The paper's order: NaN removal, voxel grid, ROI crop.
+Cloud::Ptr cleanPaperOrder(const Config& c, const Roi& roi, const Cloud& input, StageLog& log) {
+  Cloud::Ptr cur(new Cloud);
+  {
+    Timer t;
+    stages::removeNaN(input, *cur);
+    log.time("nan", t, cur->size());
+  }
+  if (c.voxel.enabled) {
+    Timer t;
+    Cloud::Ptr next(new Cloud);
+    voxelize(cur, c.voxel, *next);
+    cur = next;
+    log.time("voxel", t, cur->size());
+    log.save("voxel", cur);
+  }
+  Timer t;
+  Cloud::Ptr next(new Cloud);
+  stages::cropRoi(*cur, roi, *next);
+  cur = next;
+  log.time("roi", t, cur->size());
+  log.save("roi", cur);
+  return cur;
+}
+
+// Crop first. With the voxel grid on, the first crop keeps a margin of two voxel diagonals
+// and the exact crop follows the voxel grid: every voxel whose centroid lies in the ROI then
+// has all its points, so the voxels and centroids are exactly those of the paper's order.
+Cloud::Ptr cleanCropFirst(const Config& c, const Roi& roi, const Cloud& input, StageLog& log) {
+  Cloud::Ptr cur(new Cloud);
+  const float margin = c.voxel.enabled ? static_cast<float>(2.0 * std::sqrt(3.0) * c.voxel.leaf_size) + 1e-4f : 0.0f;
+  {
+    Timer t;
+    stages::removeNaNAndCrop(input, margin > 0.0f ? roi.grown(margin) : roi, *cur);
+    log.time("nan_roi", t, cur->size());
+  }
+  if (c.voxel.enabled) {
+    Timer t;
+    Cloud::Ptr next(new Cloud);
+    voxelize(cur, c.voxel, *next);
+    stages::cropRoi(*next, roi, *cur);
+    log.time("voxel", t, cur->size());
+    log.save("voxel", cur);
+  }
+  log.save("roi", cur);
+  return cur;
+}
+
+// The stages below replace `cur` by their output (the input is freed within the stage's time).
+void removeOutliers(const Config& c, Cloud::Ptr& cur, StageLog& log) {
+  Timer t;
+  Cloud::Ptr next(new Cloud);
+  if (c.outliers.impl == Impl::kPcl)
+    stages::outliersPcl(cur, c.outliers.mean_k, c.outliers.stddev_mul, *next);
+  else
+    stages::outliersGrid(*cur, c.outliers.mean_k, c.outliers.stddev_mul, *next,
+                         c.voxel.enabled ? c.voxel.leaf_size : 0.0);
+  cur = next;
+  log.time("outliers", t, cur->size());
+  log.save("outliers", cur);
+}
+
+void resample(const MlsConfig& mls, Cloud::Ptr& cur, StageLog& log) {
+  Timer t;
+  Cloud::Ptr next(new Cloud);
+  if (mls.impl == Impl::kPcl)
+    stages::mlsPcl(cur, mls.search_radius, mls.polynomial_order, *next);
+  else
+    stages::mlsGrid(*cur, mls.search_radius, mls.polynomial_order, *next);
+  cur = next;
+  log.time("mls", t, cur->size());
+  log.save("mls", cur);
+}
+
+// Splits `cur` into res.objects and res.ground (all of it objects when no plane is found).
+void removeGround(const GroundConfig& ground, const Cloud::Ptr& cur, Result& res, StageLog& log) {
+  res.objects.reset(new Cloud);
+  res.ground.reset(new Cloud);
+  Timer t;
+  std::vector<int> inliers;
+  if (ground.enabled)
+    res.ground_found = ground.impl == Impl::kPcl
+                           ? stages::groundPlane(cur, ground, res.up, res.ground_plane, inliers)
+                           : stages::groundPlaneFast(cur, ground, res.up, res.ground_plane, inliers);
+  if (res.ground_found) {
+    stages::splitByIndices(*cur, inliers, *res.objects, *res.ground);
+    res.ground_inliers = inliers.size();
+  } else {
+    *res.objects = *cur;
+  }
+  log.time("ground", t, res.objects->size());
+}
+
+stages::Clusters extractClusters(const Config& c, const Result& res, StageLog& log) {
+  stages::Clusters clusters;
+  Timer t;
+  if (c.cluster.search == ClusterSearch::kGrid)
+    stages::clustersGrid(*res.objects, c.cluster.tolerance, clusters);
+  else
+    stages::clustersPcl(res.objects, c.cluster.tolerance, c.cluster.search == ClusterSearch::kKdTreeSorted,
+                        clusters);
+  if (c.cluster.merge_stacked)
+    mergeStackedClusters(*res.objects, res.up, c.cluster.merge_gap, c.checks.min_points / 5, clusters);
+  log.time("clustering", t, clusters.size());
+  return clusters;
+}
+
+// Moves the clusters into res.clusters, measured and checked.
+void analyseClusters(const Config& c, const Roi& roi, stages::Clusters& clusters, Result& res, StageLog& log) {
+  Timer t;
+  res.clusters.resize(clusters.size());
+  for (std::size_t i = 0; i < clusters.size(); ++i) {
+    TreeCluster& tc = res.clusters[i];
+    tc.id = static_cast<int>(i);
+    tc.indices = std::move(clusters[i]);
+    analyseCluster(c, roi, *res.objects, res, tc);
+  }
+  log.time("checks", t, res.accepted());
+}
+
+}  // namespace
+
 Result Pipeline::process(const Cloud& input, const FrameInfo& frame, bool keep) const {
   const Config& c = config_;
   Result res;
   res.input_points = input.size();
   const Roi roi = makeRoi(c.roi);
-  if (c.height.axis == HeightAxis::kGravity) {
-    res.up = frame.has_up ? frame.up.normalized() : upFromPitch(c.height.pitch_deg);
-  } else {
-    res.up = Eigen::Vector3f(0.0f, -1.0f, 0.0f);
-  }
+  res.up = heightAxis(c.height, frame);
   const Timer total;
-  auto stage = [&](const char* name, const Timer& t, std::size_t points) {
-    res.stages.push_back({name, t.ms(), t.cpuMs(), points});
-  };
-  auto save = [&](const char* name, const Cloud::Ptr& cloud) {
-    if (keep) res.stage_clouds[name] = Cloud::ConstPtr(new Cloud(*cloud));
-  };
+  StageLog log(res, keep);
 
-  Cloud::Ptr cur(new Cloud);
-  if (c.order == Order::kPaper) {
-    {
-      Timer t;
-      stages::removeNaN(input, *cur);
-      stage("nan", t, cur->size());
-    }
-    if (c.voxel.enabled) {
-      Timer t;
-      Cloud::Ptr next(new Cloud);
-      if (c.voxel.impl == Impl::kPcl)
-        stages::voxelPcl(cur, c.voxel.leaf_size, *next);
-      else
-        stages::voxelGrid(*cur, c.voxel.leaf_size, *next);
-      cur = next;
-      stage("voxel", t, cur->size());
-      save("voxel", cur);
-    }
-    {
-      Timer t;
-      Cloud::Ptr next(new Cloud);
-      stages::cropRoi(*cur, roi, *next);
-      cur = next;
-      stage("roi", t, cur->size());
-      save("roi", cur);
-    }
-  } else {
-    // Crop first. With the voxel grid on, the first crop keeps a margin of two voxel diagonals
-    // and the exact crop follows the voxel grid: every voxel whose centroid lies in the ROI then
-    // has all its points, so the voxels and centroids are exactly those of the paper's order.
-    const float margin = c.voxel.enabled ? static_cast<float>(2.0 * std::sqrt(3.0) * c.voxel.leaf_size) + 1e-4f : 0.0f;
-    {
-      Timer t;
-      stages::removeNaNAndCrop(input, margin > 0.0f ? roi.grown(margin) : roi, *cur);
-      stage("nan_roi", t, cur->size());
-    }
-    if (c.voxel.enabled) {
-      Timer t;
-      Cloud::Ptr next(new Cloud);
-      if (c.voxel.impl == Impl::kPcl)
-        stages::voxelPcl(cur, c.voxel.leaf_size, *next);
-      else
-        stages::voxelGrid(*cur, c.voxel.leaf_size, *next);
-      stages::cropRoi(*next, roi, *cur);
-      stage("voxel", t, cur->size());
-      save("voxel", cur);
-    }
-    save("roi", cur);
-  }
-  if (c.outliers.enabled) {
-    Timer t;
-    Cloud::Ptr next(new Cloud);
-    if (c.outliers.impl == Impl::kPcl)
-      stages::outliersPcl(cur, c.outliers.mean_k, c.outliers.stddev_mul, *next);
-    else
-      stages::outliersGrid(*cur, c.outliers.mean_k, c.outliers.stddev_mul, *next,
-                           c.voxel.enabled ? c.voxel.leaf_size : 0.0);
-    cur = next;
-    stage("outliers", t, cur->size());
-    save("outliers", cur);
-  }
-  if (c.mls.enabled) {
-    Timer t;
-    Cloud::Ptr next(new Cloud);
-    if (c.mls.impl == Impl::kPcl)
-      stages::mlsPcl(cur, c.mls.search_radius, c.mls.polynomial_order, *next);
-    else
-      stages::mlsGrid(*cur, c.mls.search_radius, c.mls.polynomial_order, *next);
-    cur = next;
-    stage("mls", t, cur->size());
-    save("mls", cur);
-  }
-  res.objects.reset(new Cloud);
-  res.ground.reset(new Cloud);
-  {
-    Timer t;
-    std::vector<int> inliers;
-    if (c.ground.enabled)
-      res.ground_found = c.ground.impl == Impl::kPcl
-                             ? stages::groundPlane(cur, c.ground, res.up, res.ground_plane, inliers)
-                             : stages::groundPlaneFast(cur, c.ground, res.up, res.ground_plane, inliers);
-    if (res.ground_found) {
-      stages::splitByIndices(*cur, inliers, *res.objects, *res.ground);
-      res.ground_inliers = inliers.size();
-    } else {
-      *res.objects = *cur;
-    }
-    stage("ground", t, res.objects->size());
-  }
-  stages::Clusters clusters;
-  {
-    Timer t;
-    if (c.cluster.search == ClusterSearch::kGrid)
-      stages::clustersGrid(*res.objects, c.cluster.tolerance, clusters);
-    else
-      stages::clustersPcl(res.objects, c.cluster.tolerance, c.cluster.search == ClusterSearch::kKdTreeSorted,
-                          clusters);
-    if (c.cluster.merge_stacked)
-      mergeStackedClusters(*res.objects, res.up, c.cluster.merge_gap, c.checks.min_points / 5, clusters);
-    stage("clustering", t, clusters.size());
-  }
-  {
-    Timer t;
-    res.clusters.resize(clusters.size());
-    for (std::size_t i = 0; i < clusters.size(); ++i) {
-      TreeCluster& tc = res.clusters[i];
-      tc.id = static_cast<int>(i);
-      tc.indices = std::move(clusters[i]);
-      analyseCluster(c, roi, *res.objects, res, tc);
-    }
-    stage("checks", t, res.accepted());
-  }
+  Cloud::Ptr cur = c.order == Order::kPaper ? cleanPaperOrder(c, roi, input, log) : cleanCropFirst(c, roi, input, log);
+  if (c.outliers.enabled) removeOutliers(c, cur, log);
+  if (c.mls.enabled) resample(c.mls, cur, log);
+  removeGround(c.ground, cur, res, log);
+  stages::Clusters clusters = extractClusters(c, res, log);
+  analyseClusters(c, roi, clusters, res, log);
   res.total_ms = total.ms();
   res.total_cpu_ms = total.cpuMs();
   return res;
