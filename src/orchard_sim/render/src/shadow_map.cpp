@@ -5,9 +5,10 @@
 #include <limits>
 
 namespace orchard_render {
+namespace {
 
-ShadowMap::ShadowMap(const Scene& scene, const float* sun, int size, int ground_owner) : size_(size) {
-  // Orthonormal frame: w towards the sun, u and v across its rays.
+// Rows u, v, w (row-major 3x3) of an orthonormal frame: w towards the sun, u and v across its rays.
+void sunFrame(const float* sun, double* basis) {
   double w[3] = {sun[0], sun[1], sun[2]};
   const double wn = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
   for (double& c : w) c /= wn;
@@ -18,28 +19,81 @@ ShadowMap::ShadowMap(const Scene& scene, const float* sun, int size, int ground_
   for (double& c : u) c /= un;
   const double v[3] = {w[1] * u[2] - w[2] * u[1], w[2] * u[0] - w[0] * u[2], w[0] * u[1] - w[1] * u[0]};
   for (int k = 0; k < 3; ++k) {
-    basis_[k] = u[k];
-    basis_[3 + k] = v[k];
-    basis_[6 + k] = w[k];
+    basis[k] = u[k];
+    basis[3 + k] = v[k];
+    basis[6 + k] = w[k];
   }
-  auto project = [&](const float* p, double* s) {
-    for (int i = 0; i < 3; ++i) s[i] = basis_[3 * i] * p[0] + basis_[3 * i + 1] * p[1] + basis_[3 * i + 2] * p[2];
-  };
+}
+
+// s = (u . p, v . p, w . p)
+inline void project(const double* basis, const float* p, double* s) {
+  for (int i = 0; i < 3; ++i) s[i] = basis[3 * i] * p[0] + basis[3 * i + 1] * p[1] + basis[3 * i + 2] * p[2];
+}
+
+// The (u, v) box of the triangles that cast shadows: all but ground_owner's, unless it owns all.
+// Empty (lo = +inf, hi = -inf) for a scene without triangles.
+void casterBounds(const Scene& scene, const double* basis, int ground_owner, double* lo, double* hi) {
   const int T = scene.numTriangles();
   bool any_caster = false;
   for (int t = 0; t < T && !any_caster; ++t) any_caster = scene.tri_owner[t] != ground_owner;
-  double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
   for (int t = 0; t < T; ++t) {
     if (any_caster && scene.tri_owner[t] == ground_owner) continue;
     for (int j = 0; j < 3; ++j) {
       double s[3];
-      project(&scene.vertices[3 * scene.triangles[3 * t + j]], s);
+      project(basis, &scene.vertices[3 * scene.triangles[3 * t + j]], s);
       for (int k = 0; k < 2; ++k) {
         lo[k] = std::min(lo[k], s[k]);
         hi[k] = std::max(hi[k], s[k]);
       }
     }
   }
+}
+
+// Where the map's texels lie in (u, v): texel (i, j) spans u0 + [i, i + 1) / inv_du, likewise in v.
+struct TexelGrid {
+  double u0, v0, inv_du, inv_dv;
+  int size;
+};
+
+// Per texel of `top` (size x size), the largest w of every triangle over its centre.
+void rasteriseTops(const Scene& scene, const double* basis, const TexelGrid& grid, float* top) {
+  const int T = scene.numTriangles(), size = grid.size;
+  for (int t = 0; t < T; ++t) {
+    double x[3], y[3], wz[3];
+    for (int j = 0; j < 3; ++j) {
+      double s[3];
+      project(basis, &scene.vertices[3 * scene.triangles[3 * t + j]], s);
+      x[j] = (s[0] - grid.u0) * grid.inv_du - 0.5;    // texel (i, j) centred at integer (i, j)
+      y[j] = (s[1] - grid.v0) * grid.inv_dv - 0.5;
+      wz[j] = s[2];
+    }
+    const double area = (x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0]);
+    if (area == 0.0) continue;
+    const int c0 = std::max(0, static_cast<int>(std::ceil(std::min({x[0], x[1], x[2]}))));
+    const int c1 = std::min(size - 1, static_cast<int>(std::floor(std::max({x[0], x[1], x[2]}))));
+    const int r0 = std::max(0, static_cast<int>(std::ceil(std::min({y[0], y[1], y[2]}))));
+    const int r1 = std::min(size - 1, static_cast<int>(std::floor(std::max({y[0], y[1], y[2]}))));
+    const double inv_area = 1.0 / area;
+    for (int r = r0; r <= r1; ++r) {
+      for (int c = c0; c <= c1; ++c) {
+        // barycentric weights of the texel centre
+        const double b0 = ((x[1] - c) * (y[2] - r) - (x[2] - c) * (y[1] - r)) * inv_area;
+        const double b1 = ((x[2] - c) * (y[0] - r) - (x[0] - c) * (y[2] - r)) * inv_area;
+        const double b2 = 1.0 - b0 - b1;
+        if (b0 < 0 || b1 < 0 || b2 < 0) continue;
+        float& texel_top = top[static_cast<size_t>(r) * size + c];
+        texel_top = std::max(texel_top, static_cast<float>(b0 * wz[0] + b1 * wz[1] + b2 * wz[2]));
+      }
+    }
+  }
+}
+
+}  // namespace
+
+ShadowMap::ShadowMap(const Scene& scene, const float* sun, int size, int ground_owner) : size_(size) {
+  sunFrame(sun, basis_);
+  double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+  casterBounds(scene, basis_, ground_owner, lo, hi);
   top_.assign(static_cast<size_t>(size) * size, -std::numeric_limits<float>::infinity());
   if (!(lo[0] < hi[0]) || !(lo[1] < hi[1])) return;  // nothing casts a shadow
   const double extent = std::max(hi[0] - lo[0], hi[1] - lo[1]);
@@ -58,35 +112,7 @@ ShadowMap::ShadowMap(const Scene& scene, const float* sun, int size, int ground_
   inv_du_f_ = static_cast<float>(inv_du_);
   inv_dv_f_ = static_cast<float>(inv_dv_);
   size_f_ = static_cast<float>(size_);
-
-  for (int t = 0; t < T; ++t) {
-    double x[3], y[3], wz[3];
-    for (int j = 0; j < 3; ++j) {
-      double s[3];
-      project(&scene.vertices[3 * scene.triangles[3 * t + j]], s);
-      x[j] = (s[0] - u0_) * inv_du_ - 0.5;    // texel (i, j) centred at integer (i, j)
-      y[j] = (s[1] - v0_) * inv_dv_ - 0.5;
-      wz[j] = s[2];
-    }
-    const double area = (x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0]);
-    if (area == 0.0) continue;
-    const int c0 = std::max(0, static_cast<int>(std::ceil(std::min({x[0], x[1], x[2]}))));
-    const int c1 = std::min(size - 1, static_cast<int>(std::floor(std::max({x[0], x[1], x[2]}))));
-    const int r0 = std::max(0, static_cast<int>(std::ceil(std::min({y[0], y[1], y[2]}))));
-    const int r1 = std::min(size - 1, static_cast<int>(std::floor(std::max({y[0], y[1], y[2]}))));
-    const double inv_area = 1.0 / area;
-    for (int r = r0; r <= r1; ++r) {
-      for (int c = c0; c <= c1; ++c) {
-        // barycentric weights of the texel centre
-        const double b0 = ((x[1] - c) * (y[2] - r) - (x[2] - c) * (y[1] - r)) * inv_area;
-        const double b1 = ((x[2] - c) * (y[0] - r) - (x[0] - c) * (y[2] - r)) * inv_area;
-        const double b2 = 1.0 - b0 - b1;
-        if (b0 < 0 || b1 < 0 || b2 < 0) continue;
-        float& top = top_[static_cast<size_t>(r) * size + c];
-        top = std::max(top, static_cast<float>(b0 * wz[0] + b1 * wz[1] + b2 * wz[2]));
-      }
-    }
-  }
+  rasteriseTops(scene, basis_, TexelGrid{u0_, v0_, inv_du_, inv_dv_, size}, top_.data());
 }
 
 }  // namespace orchard_render
