@@ -1,5 +1,5 @@
-// Chains the stages in the configured order, times each, and runs the cluster checks and
-// measurements of the paper's section 6 (and the options beyond it).
+// Chains the stages in the configured order and times each; every cluster then goes through the
+// checks and measurements of the paper's section 6 and beyond (cluster_analysis.h).
 #include "orchard_pcp/pipeline.h"
 #include "orchard_pcp/stacked_merge.h"
 
@@ -9,12 +9,11 @@
 #include <ctime>
 #include <limits>
 
+#include "cluster_analysis.h"
 #include "orchard_pcp/stages.h"
 
 namespace orchard_pcp {
 namespace {
-
-constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
 double threadCpuMs() {
   timespec ts;
@@ -34,16 +33,6 @@ class Timer {
   std::chrono::steady_clock::time_point start_;
   double cpu_start_;
 };
-
-double median(std::vector<float>& v) {
-  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  const std::size_t m = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + m, v.end());
-  double hi = v[m];
-  if (v.size() % 2 == 1) return hi;
-  double lo = *std::max_element(v.begin(), v.begin() + m);
-  return 0.5 * (lo + hi);
-}
 
 }  // namespace
 
@@ -133,132 +122,153 @@ Pipeline::Pipeline(const Config& config) : config_(config) { validate(config_); 
 
 namespace {
 
-// Measures one cluster and runs the checks of sec. 6 in the paper's order.
-void analyse(const Config& cfg, const Roi& roi, const Cloud& objects, const Result& res, TreeCluster& tc) {
-  const Eigen::Vector3f u = res.up;
-  const Eigen::Vector3f across = stages::acrossAxis(u);
-
-  tc.point_count = tc.indices.size();
-  Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max()), hi = -lo;
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  float h_lo = std::numeric_limits<float>::max(), h_hi = std::numeric_limits<float>::lowest();
-  float a_lo = h_lo, a_hi = h_hi;
-  float boundary = std::numeric_limits<float>::max();
-  for (int i : tc.indices) {
-    const Eigen::Vector3f p = objects[i].getVector3fMap();
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-    sum += p.cast<double>();
-    const float h = p.dot(u), a = p.dot(across);
-    h_lo = std::min(h_lo, h);
-    h_hi = std::max(h_hi, h);
-    a_lo = std::min(a_lo, a);
-    a_hi = std::max(a_hi, a);
-    boundary = std::min(boundary, roi.boundaryDistance(p));
+// Writes each stage's timing into the result and, when asked for, a copy of its output cloud.
+class StageLog {
+ public:
+  StageLog(Result& result, bool keep_clouds) : result_(result), keep_clouds_(keep_clouds) {}
+  void time(const char* name, const Timer& t, std::size_t points) {
+    result_.stages.push_back({name, t.ms(), t.cpuMs(), points});
   }
-  tc.min = lo;
-  tc.max = hi;
-  tc.centroid = (sum / static_cast<double>(std::max<std::size_t>(1, tc.point_count))).cast<float>();
-  tc.extent = h_hi - h_lo;
-  tc.width = a_hi - a_lo;
-  tc.min_boundary_distance = boundary;
-  tc.height = tc.extent + cfg.height.offset;
-  tc.trunk_diameter = kNaN;
-  tc.crown_width = kNaN;
-  tc.ground_level = kNaN;
-
-  // Checks, in the paper's order (sec. 6).
-  if (tc.point_count < static_cast<std::size_t>(cfg.checks.min_points)) {
-    tc.status = ClusterStatus::kTooFewPoints;
-  } else if (boundary < cfg.checks.boundary_margin) {
-    tc.status = ClusterStatus::kPartial;
-  } else if (!(tc.extent > cfg.checks.min_height)) {
-    tc.status = ClusterStatus::kTooShort;
-  } else if (cfg.checks.taller_than_wide && !(tc.extent > tc.width)) {
-    tc.status = ClusterStatus::kWiderThanTall;
-  } else {
-    tc.status = ClusterStatus::kAccepted;
+  void save(const char* name, const Cloud::Ptr& cloud) {
+    if (keep_clouds_) result_.stage_clouds[name] = Cloud::ConstPtr(new Cloud(*cloud));
   }
-  if (tc.status == ClusterStatus::kTooFewPoints) return;
 
-  // Stem: the mean of the cluster's bottom stem_depth metres, horizontally.
-  Eigen::Vector3d stem_sum = Eigen::Vector3d::Zero();
-  int stem_n = 0;
-  for (int i : tc.indices) {
-    const Eigen::Vector3f p = objects[i].getVector3fMap();
-    if (p.dot(u) <= h_lo + cfg.measure.stem_depth) {
-      stem_sum += p.cast<double>();
-      ++stem_n;
-    }
+ private:
+  Result& result_;
+  bool keep_clouds_;
+};
+
+// The height axis: world up (from the frame, else from the configured pitch) or the camera's -y.
+Eigen::Vector3f heightAxis(const HeightConfig& height, const FrameInfo& frame) {
+  if (height.axis == HeightAxis::kGravity) return frame.has_up ? frame.up.normalized() : upFromPitch(height.pitch_deg);
+  return Eigen::Vector3f(0.0f, -1.0f, 0.0f);
+}
+
+void voxelize(const Cloud::Ptr& in, const VoxelConfig& voxel, Cloud& out) {
+  if (voxel.impl == Impl::kPcl)
+    stages::voxelPcl(in, voxel.leaf_size, out);
+  else
+    stages::voxelGrid(*in, voxel.leaf_size, out);
+}
+
+// The paper's order: NaN removal, voxel grid, ROI crop.
+Cloud::Ptr cleanPaperOrder(const Config& c, const Roi& roi, const Cloud& input, StageLog& log) {
+  Cloud::Ptr cur(new Cloud);
+  {
+    Timer t;
+    stages::removeNaN(input, *cur);
+    log.time("nan", t, cur->size());
   }
-  Eigen::Vector3f stem_mean = (stem_sum / std::max(1, stem_n)).cast<float>();
-  const Eigen::Vector3f stem_h = stem_mean - u * stem_mean.dot(u);
+  if (c.voxel.enabled) {
+    Timer t;
+    Cloud::Ptr next(new Cloud);
+    voxelize(cur, c.voxel, *next);
+    cur = next;
+    log.time("voxel", t, cur->size());
+    log.save("voxel", cur);
+  }
+  Timer t;
+  Cloud::Ptr next(new Cloud);
+  stages::cropRoi(*cur, roi, *next);
+  cur = next;
+  log.time("roi", t, cur->size());
+  log.save("roi", cur);
+  return cur;
+}
 
-  // Ground under the stem, along u: local ground points, else the plane, else the paper's offset.
-  double ground = h_lo - cfg.height.offset;
-  bool ground_known = false;
+// Crop first. With the voxel grid on, the first crop keeps a margin of two voxel diagonals
+// and the exact crop follows the voxel grid: every voxel whose centroid lies in the ROI then
+// has all its points, so the voxels and centroids are exactly those of the paper's order.
+Cloud::Ptr cleanCropFirst(const Config& c, const Roi& roi, const Cloud& input, StageLog& log) {
+  Cloud::Ptr cur(new Cloud);
+  const float margin = c.voxel.enabled ? static_cast<float>(2.0 * std::sqrt(3.0) * c.voxel.leaf_size) + 1e-4f : 0.0f;
+  {
+    Timer t;
+    stages::removeNaNAndCrop(input, margin > 0.0f ? roi.grown(margin) : roi, *cur);
+    log.time("nan_roi", t, cur->size());
+  }
+  if (c.voxel.enabled) {
+    Timer t;
+    Cloud::Ptr next(new Cloud);
+    voxelize(cur, c.voxel, *next);
+    stages::cropRoi(*next, roi, *cur);
+    log.time("voxel", t, cur->size());
+    log.save("voxel", cur);
+  }
+  log.save("roi", cur);
+  return cur;
+}
+
+// The stages below replace `cur` by their output (the input is freed within the stage's time).
+void removeOutliers(const Config& c, Cloud::Ptr& cur, StageLog& log) {
+  Timer t;
+  Cloud::Ptr next(new Cloud);
+  if (c.outliers.impl == Impl::kPcl)
+    stages::outliersPcl(cur, c.outliers.mean_k, c.outliers.stddev_mul, *next);
+  else
+    stages::outliersGrid(*cur, c.outliers.mean_k, c.outliers.stddev_mul, *next,
+                         c.voxel.enabled ? c.voxel.leaf_size : 0.0);
+  cur = next;
+  log.time("outliers", t, cur->size());
+  log.save("outliers", cur);
+}
+
+void resample(const MlsConfig& mls, Cloud::Ptr& cur, StageLog& log) {
+  Timer t;
+  Cloud::Ptr next(new Cloud);
+  if (mls.impl == Impl::kPcl)
+    stages::mlsPcl(cur, mls.search_radius, mls.polynomial_order, *next);
+  else
+    stages::mlsGrid(*cur, mls.search_radius, mls.polynomial_order, *next);
+  cur = next;
+  log.time("mls", t, cur->size());
+  log.save("mls", cur);
+}
+
+// Splits `cur` into res.objects and res.ground (all of it objects when no plane is found).
+void removeGround(const GroundConfig& ground, const Cloud::Ptr& cur, Result& res, StageLog& log) {
+  res.objects.reset(new Cloud);
+  res.ground.reset(new Cloud);
+  Timer t;
+  std::vector<int> inliers;
+  if (ground.enabled)
+    res.ground_found = ground.impl == Impl::kPcl
+                           ? stages::groundPlane(cur, ground, res.up, res.ground_plane, inliers)
+                           : stages::groundPlaneFast(cur, ground, res.up, res.ground_plane, inliers);
   if (res.ground_found) {
-    const Eigen::Vector3f n = res.ground_plane.head<3>();
-    const float nu = n.dot(u);
-    if (std::fabs(nu) > 1e-3f) {
-      ground = -(n.dot(stem_h) + res.ground_plane[3]) / nu;
-      ground_known = true;
-    }
+    stages::splitByIndices(*cur, inliers, *res.objects, *res.ground);
+    res.ground_inliers = inliers.size();
+  } else {
+    *res.objects = *cur;
   }
-  if (cfg.height.reference == HeightReference::kLocal && res.ground && !res.ground->empty()) {
-    std::vector<float> levels;
-    const float r2 = static_cast<float>(cfg.height.ground_radius * cfg.height.ground_radius);
-    for (const auto& g : res.ground->points) {
-      const Eigen::Vector3f gp = g.getVector3fMap();
-      const float gu = gp.dot(u);
-      if ((gp - u * gu - stem_h).squaredNorm() <= r2) levels.push_back(gu);
-    }
-    if (static_cast<int>(levels.size()) >= cfg.height.ground_min_points) {
-      ground = median(levels);
-      ground_known = true;
-    }
-  }
-  tc.ground_level = ground_known ? ground : kNaN;
-  tc.stem = stem_h + u * static_cast<float>(ground);
-  tc.distance = stem_h.norm();
-  if (cfg.height.reference != HeightReference::kOffset && ground_known) tc.height = h_hi - ground;
+  log.time("ground", t, res.objects->size());
+}
 
-  // Trunk diameter: width across the view of the slice at trunk_height above the ground, the
-  // group of points (split at gaps) nearest the stem.
-  if (cfg.measure.trunk) {
-    std::vector<float> s;
-    const double z0 = ground + cfg.measure.trunk_height - 0.5 * cfg.measure.trunk_band;
-    const double z1 = z0 + cfg.measure.trunk_band;
-    for (int i : tc.indices) {
-      const Eigen::Vector3f p = objects[i].getVector3fMap();
-      const float h = p.dot(u);
-      if (h >= z0 && h <= z1) s.push_back(p.dot(across));
-    }
-    if (static_cast<int>(s.size()) >= cfg.measure.trunk_min_points) {
-      std::sort(s.begin(), s.end());
-      const float stem_a = stem_h.dot(across);
-      std::size_t best_a = 0, best_b = 0;
-      float best_d = std::numeric_limits<float>::max();
-      for (std::size_t a = 0; a < s.size();) {
-        std::size_t b = a + 1;
-        while (b < s.size() && s[b] - s[b - 1] <= cfg.measure.trunk_gap) ++b;
-        const float d = stem_a < s[a] ? s[a] - stem_a : (stem_a > s[b - 1] ? stem_a - s[b - 1] : 0.0f);
-        if (d < best_d || (d == best_d && b - a > best_b - best_a)) {
-          best_d = d;
-          best_a = a;
-          best_b = b;
-        }
-        a = b;
-      }
-      if (static_cast<int>(best_b - best_a) >= cfg.measure.trunk_min_points)
-        tc.trunk_diameter = s[best_b - 1] - s[best_a];
-    }
+stages::Clusters extractClusters(const Config& c, const Result& res, StageLog& log) {
+  stages::Clusters clusters;
+  Timer t;
+  if (c.cluster.search == ClusterSearch::kGrid)
+    stages::clustersGrid(*res.objects, c.cluster.tolerance, clusters);
+  else
+    stages::clustersPcl(res.objects, c.cluster.tolerance, c.cluster.search == ClusterSearch::kKdTreeSorted,
+                        clusters);
+  if (c.cluster.merge_stacked)
+    mergeStackedClusters(*res.objects, res.up, c.cluster.merge_gap, c.checks.min_points / 5, clusters);
+  log.time("clustering", t, clusters.size());
+  return clusters;
+}
+
+// Moves the clusters into res.clusters, measured and checked.
+void analyseClusters(const Config& c, const Roi& roi, stages::Clusters& clusters, Result& res, StageLog& log) {
+  Timer t;
+  res.clusters.resize(clusters.size());
+  for (std::size_t i = 0; i < clusters.size(); ++i) {
+    TreeCluster& tc = res.clusters[i];
+    tc.id = static_cast<int>(i);
+    tc.indices = std::move(clusters[i]);
+    analyseCluster(c, roi, *res.objects, res, tc);
   }
-  // Crown width: twice the widest reach across the view from the stem axis.
-  if (cfg.measure.crown) {
-    const float stem_a = stem_h.dot(across);
-    tc.crown_width = 2.0 * std::max(a_hi - stem_a, stem_a - a_lo);
-  }
+  log.time("checks", t, res.accepted());
 }
 
 }  // namespace
@@ -268,131 +278,16 @@ Result Pipeline::process(const Cloud& input, const FrameInfo& frame, bool keep) 
   Result res;
   res.input_points = input.size();
   const Roi roi = makeRoi(c.roi);
-  if (c.height.axis == HeightAxis::kGravity) {
-    res.up = frame.has_up ? frame.up.normalized() : upFromPitch(c.height.pitch_deg);
-  } else {
-    res.up = Eigen::Vector3f(0.0f, -1.0f, 0.0f);
-  }
+  res.up = heightAxis(c.height, frame);
   const Timer total;
-  auto stage = [&](const char* name, const Timer& t, std::size_t points) {
-    res.stages.push_back({name, t.ms(), t.cpuMs(), points});
-  };
-  auto save = [&](const char* name, const Cloud::Ptr& cloud) {
-    if (keep) res.stage_clouds[name] = Cloud::ConstPtr(new Cloud(*cloud));
-  };
+  StageLog log(res, keep);
 
-  Cloud::Ptr cur(new Cloud);
-  if (c.order == Order::kPaper) {
-    {
-      Timer t;
-      stages::removeNaN(input, *cur);
-      stage("nan", t, cur->size());
-    }
-    if (c.voxel.enabled) {
-      Timer t;
-      Cloud::Ptr next(new Cloud);
-      if (c.voxel.impl == Impl::kPcl)
-        stages::voxelPcl(cur, c.voxel.leaf_size, *next);
-      else
-        stages::voxelGrid(*cur, c.voxel.leaf_size, *next);
-      cur = next;
-      stage("voxel", t, cur->size());
-      save("voxel", cur);
-    }
-    {
-      Timer t;
-      Cloud::Ptr next(new Cloud);
-      stages::cropRoi(*cur, roi, *next);
-      cur = next;
-      stage("roi", t, cur->size());
-      save("roi", cur);
-    }
-  } else {
-    // Crop first. With the voxel grid on, the first crop keeps a margin of two voxel diagonals
-    // and the exact crop follows the voxel grid: every voxel whose centroid lies in the ROI then
-    // has all its points, so the voxels and centroids are exactly those of the paper's order.
-    const float margin = c.voxel.enabled ? static_cast<float>(2.0 * std::sqrt(3.0) * c.voxel.leaf_size) + 1e-4f : 0.0f;
-    {
-      Timer t;
-      stages::removeNaNAndCrop(input, margin > 0.0f ? roi.grown(margin) : roi, *cur);
-      stage("nan_roi", t, cur->size());
-    }
-    if (c.voxel.enabled) {
-      Timer t;
-      Cloud::Ptr next(new Cloud);
-      if (c.voxel.impl == Impl::kPcl)
-        stages::voxelPcl(cur, c.voxel.leaf_size, *next);
-      else
-        stages::voxelGrid(*cur, c.voxel.leaf_size, *next);
-      stages::cropRoi(*next, roi, *cur);
-      stage("voxel", t, cur->size());
-      save("voxel", cur);
-    }
-    save("roi", cur);
-  }
-  if (c.outliers.enabled) {
-    Timer t;
-    Cloud::Ptr next(new Cloud);
-    if (c.outliers.impl == Impl::kPcl)
-      stages::outliersPcl(cur, c.outliers.mean_k, c.outliers.stddev_mul, *next);
-    else
-      stages::outliersGrid(*cur, c.outliers.mean_k, c.outliers.stddev_mul, *next,
-                           c.voxel.enabled ? c.voxel.leaf_size : 0.0);
-    cur = next;
-    stage("outliers", t, cur->size());
-    save("outliers", cur);
-  }
-  if (c.mls.enabled) {
-    Timer t;
-    Cloud::Ptr next(new Cloud);
-    if (c.mls.impl == Impl::kPcl)
-      stages::mlsPcl(cur, c.mls.search_radius, c.mls.polynomial_order, *next);
-    else
-      stages::mlsGrid(*cur, c.mls.search_radius, c.mls.polynomial_order, *next);
-    cur = next;
-    stage("mls", t, cur->size());
-    save("mls", cur);
-  }
-  res.objects.reset(new Cloud);
-  res.ground.reset(new Cloud);
-  {
-    Timer t;
-    std::vector<int> inliers;
-    if (c.ground.enabled)
-      res.ground_found = c.ground.impl == Impl::kPcl
-                             ? stages::groundPlane(cur, c.ground, res.up, res.ground_plane, inliers)
-                             : stages::groundPlaneFast(cur, c.ground, res.up, res.ground_plane, inliers);
-    if (res.ground_found) {
-      stages::splitByIndices(*cur, inliers, *res.objects, *res.ground);
-      res.ground_inliers = inliers.size();
-    } else {
-      *res.objects = *cur;
-    }
-    stage("ground", t, res.objects->size());
-  }
-  stages::Clusters clusters;
-  {
-    Timer t;
-    if (c.cluster.search == ClusterSearch::kGrid)
-      stages::clustersGrid(*res.objects, c.cluster.tolerance, clusters);
-    else
-      stages::clustersPcl(res.objects, c.cluster.tolerance, c.cluster.search == ClusterSearch::kKdTreeSorted,
-                          clusters);
-    if (c.cluster.merge_stacked)
-      mergeStackedClusters(*res.objects, res.up, c.cluster.merge_gap, c.checks.min_points / 5, clusters);
-    stage("clustering", t, clusters.size());
-  }
-  {
-    Timer t;
-    res.clusters.resize(clusters.size());
-    for (std::size_t i = 0; i < clusters.size(); ++i) {
-      TreeCluster& tc = res.clusters[i];
-      tc.id = static_cast<int>(i);
-      tc.indices = std::move(clusters[i]);
-      analyse(c, roi, *res.objects, res, tc);
-    }
-    stage("checks", t, res.accepted());
-  }
+  Cloud::Ptr cur = c.order == Order::kPaper ? cleanPaperOrder(c, roi, input, log) : cleanCropFirst(c, roi, input, log);
+  if (c.outliers.enabled) removeOutliers(c, cur, log);
+  if (c.mls.enabled) resample(c.mls, cur, log);
+  removeGround(c.ground, cur, res, log);
+  stages::Clusters clusters = extractClusters(c, res, log);
+  analyseClusters(c, roi, clusters, res, log);
   res.total_ms = total.ms();
   res.total_cpu_ms = total.cpuMs();
   return res;
