@@ -5,9 +5,10 @@ bag, the map and the recording topics against the parameters:
 
 ~output (folder), ~timeout (s, wall), ~expect_skipped (list of tour indices that must be skipped;
 [] = every waypoint visited), ~unseen_allowed (int: how many true trees may be seen by no visited
-waypoint within ~max_range inside ~hfov_deg; 0 = every tree seen), ~kill_at_first_hover (a node
-killed with rosnode kill when the first recording starts; "" = none), ~expect_stopped (perception
-methods mission.json must report stopped; every other method that ran must have answered).
+waypoint within ~max_range inside ~hfov_deg; 0 = every tree seen), ~kills ([[N, node], ...]: node
+killed with rosnode kill when the N-th recording starts), ~expect_stopped (perception methods
+mission.json must report stopped; every other method that ran must have answered),
+~expect_planner_gone (the tour stopped for a dead planner and the drone flew home over the trees).
 """
 import json
 import math
@@ -45,16 +46,17 @@ class MissionTest(unittest.TestCase):
         cls.max_range = float(rospy.get_param("~max_range", 3.0))
         cls.hfov = float(rospy.get_param("~hfov_deg", 87.0))
         cls.expect_stopped = list(rospy.get_param("~expect_stopped", []))
-        victim = rospy.get_param("~kill_at_first_hover", "")
+        cls.expect_planner_gone = bool(rospy.get_param("~expect_planner_gone", False))
+        kills = {int(n): str(node) for n, node in rospy.get_param("~kills", [])}
         cls.recording_seen = []
         cls.waypoint_ids = set()
-        cls.killed = []
 
         def on_recording(m):
             cls.recording_seen.append(m)
-            if victim and m.recording and not cls.killed:
-                cls.killed = rosnode.kill_nodes([victim])[0] or ["(nothing killed)"]
-                rospy.loginfo("[check_mission] killed %s at the first hover", victim)
+            hover = sum(1 for r in cls.recording_seen if r.recording)
+            if m.recording and hover in kills:
+                rosnode.kill_nodes([kills[hover]])
+                rospy.loginfo("[check_mission] killed %s at hover %d", kills[hover], hover)
 
         rospy.Subscriber("/mission/recording", RecordingGate, on_recording)
         rospy.Subscriber("/mission/waypoint", Int32, lambda m: cls.waypoint_ids.add(m.data))
@@ -85,7 +87,8 @@ class MissionTest(unittest.TestCase):
     def test_finished_without_collisions(self):
         m = self.mission["mission"]
         self.assertTrue(m["finished"], (m["stopped_in"], m["reason"]))
-        self.assertIsNone(m["stopped_in"])
+        if not self.expect_planner_gone:   # else the tour stopped in PLANNING (test_a_dead_planner_stops_the_tour)
+            self.assertIsNone(m["stopped_in"])
         self.assertEqual(m["collisions"], 0)
         self.assertEqual(self.mission["mission"]["states"][-1], "DONE")
 
@@ -95,8 +98,12 @@ class MissionTest(unittest.TestCase):
         for w in wps:
             if w["index"] in self.expect_skipped:
                 self.assertEqual(w["status"], "skipped", w)
-                self.assertTrue(w["attempts"] and all(not a["success"] for a in w["attempts"]), w)
-                self.assertIn("GOAL_OUT_OF_BOUNDS", w["message"])
+                self.assertTrue(all(not a["success"] for a in w["attempts"]), w)
+                if any(a["injected"] for a in w["attempts"]):
+                    self.assertIn("GOAL_OUT_OF_BOUNDS", w["message"])
+                else:  # after the planner died: tried once, or not tried
+                    self.assertTrue(self.expect_planner_gone, w)
+                    self.assertIn("planner", w["message"])
             else:
                 self.assertEqual(w["status"], "visited", w)
                 self.assertIsNotNone(w["hover"])
@@ -168,6 +175,14 @@ class MissionTest(unittest.TestCase):
             if method not in self.expect_stopped and h.get("ran"):
                 self.assertFalse(h["stopped"], "%s reported stopped: %s" % (method, h))
                 self.assertGreater(h["frames_answered"], 0, method)
+
+    def test_a_dead_planner_stops_the_tour(self):
+        m = self.mission["mission"]
+        gone = (m.get("reason") or "").startswith("the planner is gone")
+        self.assertEqual(gone, self.expect_planner_gone, m.get("reason"))
+        if gone:
+            self.assertIn("flying home over the trees at", " ".join(t for _, t in m["events"]))
+            self.assertEqual(m["states"][-1], "DONE")
 
     def test_paths_and_planning(self):
         m = self.mission["mission"]

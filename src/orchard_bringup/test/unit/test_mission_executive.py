@@ -10,14 +10,14 @@ from orchard_bringup.mission.config import MissionConfig
 from orchard_bringup.mission.executive import MissionExecutive, ScoutResult
 from orchard_bringup.mission.geometry import Pose, TreeEstimate
 from orchard_bringup.mission.perception_health import PerceptionHealth
-from orchard_bringup.mission.planning import PlanReply
+from orchard_bringup.mission.planning import PlannerUnavailable, PlanReply
 
 
 class FakePorts:
     """A drone that teleports; a planner that returns the straight line below `ceiling`."""
 
     def __init__(self, trees=3, fly_fail_at=(), stop_after_hovers=None, fusion=None, report_ok=True,
-                 yolo_dies_after_hovers=None):
+                 yolo_dies_after_hovers=None, planner_dies_after_hovers=None):
         self.t = 0.0
         self.here = Pose(-2.0, 0.0, 0.0)
         self.home_pose = Pose(-2.0, 0.0, 0.0)
@@ -38,6 +38,8 @@ class FakePorts:
         # recording (it answers no frame of that hover).
         self.health = PerceptionHealth({"pcp": ("/depth", "/pcp/detections"), "yolo": ("/rgb", "/yolo/detections")})
         self.yolo_dies_after_hovers = yolo_dies_after_hovers
+        self.planner_dies_after_hovers = planner_dies_after_hovers
+        self.plan_calls = 0
 
     def wait_ready(self): pass
     def world(self): return {"rows": 1, "trees_per_row": len(self.trees)}
@@ -57,6 +59,9 @@ class FakePorts:
     def home(self): return self.home_pose
 
     def plan(self, start, goal, planner, time_limit):
+        self.plan_calls += 1
+        if self.planner_dies_after_hovers is not None and len(self.hovers) >= self.planner_dies_after_hovers:
+            raise PlannerUnavailable("/plan_path not available after 5 s")
         if goal.z > 10.0:
             return PlanReply(False, "GOAL_OUT_OF_BOUNDS", planning_time=0.001)
         mid = Pose((start.x + goal.x) / 2, (start.y + goal.y) / 2, (start.z + goal.z) / 2, goal.yaw)
@@ -160,6 +165,19 @@ def test_a_perception_node_that_dies_is_reported_and_the_mission_goes_on(tmp_pat
     assert (pcp["frames_sent"], pcp["frames_answered"], pcp["stopped"]) == (3, 3, False)
     stops = [text for _, text in m["events"] if "stopped answering" in text]
     assert len(stops) == 1 and stops[0].startswith("yolo stopped answering: its node is gone")
+
+
+def test_a_planner_that_dies_stops_the_tour_and_the_drone_flies_home_over_the_trees(tmp_path):
+    ports = FakePorts(trees=4, planner_dies_after_hovers=2)
+    _, on_disk = run(tmp_path, ports)
+    m = on_disk["mission"]
+    assert [w["status"] for w in on_disk["waypoints"]] == ["visited", "visited", "skipped", "skipped"]
+    assert on_disk["waypoints"][3]["message"] == "not tried: the planner is gone"
+    assert ports.plan_calls == 3                       # two waypoints, then one call: no retries, no plan home
+    assert m["stopped_in"] == "PLANNING" and m["reason"].startswith("the planner is gone (planner unavailable")
+    events = [text for _, text in m["events"]]
+    assert any(t.startswith("flying home over the trees") for t in events)
+    assert ports.landed and m["states"][-1] == "DONE" and m["report"]["written"]
 
 
 def test_a_waypoint_whose_plans_all_fail_is_skipped_and_the_rest_visited(tmp_path):

@@ -15,7 +15,7 @@ plain fakes). Times are sim seconds unless named wall.
     scout(on_stage) -> ScoutResult    take-off, scouting, localisation, lane pass; on_stage(state name)
     now() -> float; sleep(s)          sim clock
     pose() -> Pose; home() -> Pose    current pose; take-off position
-    plan(start, goal, planner, time_limit) -> PlanReply
+    plan(start, goal, planner, time_limit) -> PlanReply   raise planning.PlannerUnavailable when it is gone
     fly(pose, speed, tolerance, pitch) -> (ok, message)
     camera(on); recording(on, tree_id)
     land() -> (ok, message)
@@ -36,7 +36,7 @@ from typing import List
 
 from .geometry import Pose, TreeEstimate, facing_tree, order_tour, simplify_path
 from .planning import plan_with_retries
-from .record import FAILED, VISITED, MissionRecord, WaypointLog
+from .record import FAILED, SKIPPED, VISITED, MissionRecord, WaypointLog
 from .states import State, StateMachine
 
 
@@ -72,6 +72,7 @@ class MissionExecutive:
         self.wall_start = time.monotonic()
         self.sim_start = None
         self.landed_at = None
+        self.no_planner = False   # the planning service is gone: fly home over the trees
 
     # --- helpers ---------------------------------------------------------------------------
     def _on_state(self, state):
@@ -167,6 +168,9 @@ class MissionExecutive:
                                         cfg.injected_failures(wp.index), self.ports.stopping)
             self._check_stop()
             rec.add_segment(outcome, wp)
+            if outcome.planner_gone:
+                self._planner_gone(wp, outcome.reply.message)
+                return
             if not outcome.success:
                 self._event("waypoint %d (tree %d) skipped: %s" % (wp.index, wp.tree_id, wp.message))
                 continue
@@ -203,6 +207,16 @@ class MissionExecutive:
             if not cfg.camera_in_transit:
                 self.ports.camera(False)
 
+    def _planner_gone(self, wp, message):
+        """No planner: the rest of the tour cannot be flown safely; home over the trees, land."""
+        rec = self.record
+        self.no_planner = True
+        rec.stopped_in, rec.reason = State.PLANNING.value, "the planner is gone (%s): the tour stopped at " \
+            "waypoint %d; flown home over the trees" % (message, wp.index)
+        self._event(rec.reason)
+        for later in rec.waypoints[wp.index + 1:]:
+            later.status, later.message = SKIPPED, "not tried: the planner is gone"
+
     def _check_perception(self):
         """Says at once when a perception method stops answering; the mission goes on without it."""
         for method, reason in self.ports.perception_check():
@@ -215,10 +229,14 @@ class MissionExecutive:
         home = self.ports.home()
         here = self.ports.pose()
         goal = Pose(home.x, home.y, cfg.return_altitude, here.yaw)
-        outcome = plan_with_retries(self.ports.plan, here, goal, cfg.plan_attempts, 0, self.ports.stopping)
-        rec.add_segment(outcome, None)
         ok = False
-        if outcome.success:
+        outcome = None
+        if not self.no_planner:   # without one: straight to the fallback over the trees
+            outcome = plan_with_retries(self.ports.plan, here, goal, cfg.plan_attempts, 0, self.ports.stopping)
+            rec.add_segment(outcome, None)
+        if outcome is None:
+            pass
+        elif outcome.success:
             ok, message = self._fly_path(outcome.reply.path, goal)
             if not ok:
                 rec.failed_goals += 1

@@ -12,6 +12,10 @@ from .geometry import Pose
 INJECTED_GOAL_RAISE = 1000.0   # m: far above any planner's altitude_max
 
 
+class PlannerUnavailable(RuntimeError):
+    """The planning service is gone (its node died or left): no retry can succeed."""
+
+
 @dataclass
 class PlanReply:
     """What one /plan_path call returned."""
@@ -38,6 +42,7 @@ class PlanOutcome:
     reply: PlanReply
     planner: str
     attempts: List[AttemptRecord]
+    planner_gone: bool = False     # the service is gone: the tour cannot go on
 
     @property
     def planning_time(self):
@@ -55,14 +60,19 @@ def plan_with_retries(plan: Callable[[Pose, Pose, str, float], PlanReply], start
             break
         injected = k < injected_failures
         g = Pose(goal.x, goal.y, goal.z + INJECTED_GOAL_RAISE, goal.yaw) if injected else goal
+        gone = False
         try:
             reply = plan(start, g, a.planner, a.time_limit)
-        except Exception as exc:  # a dead service is one failed attempt, not a dead mission
+        except PlannerUnavailable as exc:
+            reply, gone = PlanReply(False, "planner unavailable: %s" % exc), True
+        except Exception as exc:  # a failed call is one failed attempt, not a dead mission
             reply = PlanReply(False, "plan_path call failed: %s" % exc)
         used = a.planner
         records.append(AttemptRecord(a.planner, a.time_limit, reply.success,
                                      ("[injected] " if injected else "") + reply.message,
                                      reply.planning_time, injected))
+        if gone:
+            return PlanOutcome(False, reply, a.planner, records, planner_gone=True)
         if reply.success and reply.path:
             return PlanOutcome(True, reply, a.planner, records)
     return PlanOutcome(False, reply, used, records)

@@ -25,7 +25,7 @@ from ...flight.scout_params import as_scout_dict
 from ...flight.topics import Latest
 from ..executive import ScoutResult
 from ..geometry import Pose
-from ..planning import PlanReply
+from ..planning import PlannerUnavailable, PlanReply
 from ..perception_health import PerceptionHealth
 from ...recording_gate import GATE_TOPIC
 from .bag_recorder import gate_message, header_stamp
@@ -33,6 +33,7 @@ from .bag_recorder import gate_message, header_stamp
 NAME = "[mission]"
 PCP_ANSWERS = "/pcp/detections"     # the contract's detection topics (DESIGN.md)
 YOLO_ANSWERS = "/yolo/detections"
+PLANNER_GONE_WAIT = 5.0   # s of wall time: /plan_path missing after it answered once means its node is gone
 
 
 def pose_of(p):
@@ -63,6 +64,7 @@ class RosPorts:
         self.pub_waypoint.publish(Int32(-1))
         self._truth_msg = None
         self._home = None
+        self._planner_seen = False
         # Perception health, counted from the messages the bag recorder receives anyway.
         self.health = PerceptionHealth({"pcp": (params.pcp_frames_topic, PCP_ANSWERS),
                                         "yolo": (params.yolo_frames_topic, YOLO_ANSWERS)},
@@ -163,9 +165,17 @@ class RosPorts:
         req = PlanPathRequest()
         req.start, req.goal = stamped(start), stamped(goal)
         req.planner, req.time_limit = planner, float(time_limit)
-        timeout = float(time_limit) + self.p.plan_call_timeout
-        rospy.wait_for_service("/plan_path", timeout=timeout)
-        res = rospy.ServiceProxy("/plan_path", PlanPath)(req)
+        # Once the planner answered, a missing service is a dead node: a short wait says so.
+        wait = PLANNER_GONE_WAIT if self._planner_seen else float(time_limit) + self.p.plan_call_timeout
+        try:
+            rospy.wait_for_service("/plan_path", timeout=wait)
+        except rospy.ROSException as exc:
+            raise PlannerUnavailable("/plan_path not available after %.0f s: %s" % (wait, exc))
+        try:
+            res = rospy.ServiceProxy("/plan_path", PlanPath)(req)
+        except rospy.ServiceException as exc:   # the node died during the call
+            raise PlannerUnavailable("/plan_path call failed: %s" % exc)
+        self._planner_seen = True
         rospy.loginfo("%s plan_path %s (%.1f s): %s", NAME, planner, time_limit,
                       res.message or ("%.2f m in %.0f ms" % (res.length, res.planning_time * 1000.0)))
         return PlanReply(bool(res.success), res.message, [pose_of(p.pose) for p in res.path.poses],
