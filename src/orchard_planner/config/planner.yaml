@@ -53,8 +53,8 @@ min_rebuild_interval: 0.0    # (double, s, >= 0) a request reads a newer map fro
                              #   obstacles keeps the distance map); 0 = as map_refresh_share allows
 map_refresh_share: 0.1       # (double, [0.01, 1]) at most this share of wall time goes to reading maps: after
                              #   a read that took t s (the mapper's serialisation, parsing, the distance map),
-                             #   the next waits t (1 - share) / share (0.3 s -> 2.7 s on the default world,
-                             #   ~10 s -> ~90 s on a 10 x 30 tree one); 1 = every request reads the newest map.
+                             #   the next waits t (1 - share) / share (15-26 s -> 135-231 s on a 10 x 30 tree
+                             #   orchard's 25 M-node map); 1 = every request reads the newest map.
                              #   The trees are mapped by the scouting flight before the first request
 map_on_request: true         # (bool) subscribe to octomap_binary only while a request reads the map
                              #   (the mapper's latched map then costs one serialisation per request,

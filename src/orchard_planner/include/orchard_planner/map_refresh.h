@@ -1,6 +1,6 @@
 // When the planner reads a newer map. Reading a map (the mapper serialises its octree, the
 // planner parses it and rebuilds the distance map) grows with the orchard: a few tenths of a
-// second on the default world, around ten seconds on a 10 x 30 tree one. The policy bounds the
+// second on the default world, 15-26 s on a 10 x 30 tree one on a busy 2-core VM. The policy bounds the
 // share of wall time spent on it: after a read that took t seconds, the next waits at least
 // t (1 - share) / share, and never less than a fixed minimum interval. The obstacles that matter
 // (trees) were mapped before the first plan, so a map some seconds old plans as well as the newest.
