@@ -20,6 +20,9 @@ ready_timeout: 300.0           # (float, s of wall time, > 0) wait this long for
 plan_call_timeout: 60.0        # (float, s of wall time, > 0) /plan_path must answer within its time limit plus this
 bag_compression: lz4           # (str, none|lz4|bz2) chunk compression of OUTPUT/mission.bag: lz4 writes the default
                                #   mission's 0.88 GB bag as 0.30 GB for ~1.5 s of CPU in all (beyond the paper)
+min_free_space_mb: 200.0       # (float, MB, >= 0) the output disk must keep this free: below it the recording halts
+                               #   at once (mission.bag closed whole with what it holds; mission.json, the map, the
+                               #   fusion's tables and the report still fit) and the mission flies on; 0 = unwatched
 pcp_frames_topic: /camera/depth/color/points  # (str) PCP's input (perception.launch pcp_input): the frames it is sent
                                #   while recording, counted against its answers on /pcp/detections
 yolo_frames_topic: /camera/color/image_raw    # (str) YOLO's input, counted against /yolo/detections

@@ -56,6 +56,7 @@
   <arg name="inject_plan_failure" default="[]" doc="fault test: tour indices whose plan attempts are made to fail"/>
   <arg name="inject_plan_failure_attempts" default="-1" doc="how many first attempts fail there; -1 = all"/>
   <arg name="planner_overlay" default="" doc="optional YAML over orchard_planner's config/planner.yaml"/>
+  <arg name="min_free_space_mb" default="200.0" doc="MB the output disk keeps free: below it the recording halts (config/mission.yaml)"/>
   <arg name="mission_overlay" default="" doc="optional YAML over config/mission.yaml"/>
   <arg name="required" default="true" doc="end the launch when the mission ends"/>
   <arg name="rviz" default="false" doc="open rviz with config/mission.rviz (needs a display and rviz)"/>
@@ -128,6 +129,7 @@
     <param name="tallest_tree" value="$(arg height_max)"/>
     <param name="lane_pass" value="$(arg lane_pass)"/>
     <param name="collection/record_time" value="$(arg record_time)"/>
+    <param name="min_free_space_mb" value="$(arg min_free_space_mb)"/>
     <rosparam param="collection/inject_plan_failure" subst_value="true">$(arg inject_plan_failure)</rosparam>
     <param name="collection/inject_plan_failure_attempts" value="$(arg inject_plan_failure_attempts)"/>
     <param name="output" value="$(arg output)"/>

@@ -17,7 +17,8 @@ class FakePorts:
     """A drone that teleports; a planner that returns the straight line below `ceiling`."""
 
     def __init__(self, trees=3, fly_fail_at=(), stop_after_hovers=None, fusion=None, report_ok=True,
-                 yolo_dies_after_hovers=None, planner_dies_after_hovers=None):
+                 yolo_dies_after_hovers=None, planner_dies_after_hovers=None, mapper_dies_after_hovers=None,
+                 disk_full_after_hovers=None):
         self.t = 0.0
         self.here = Pose(-2.0, 0.0, 0.0)
         self.home_pose = Pose(-2.0, 0.0, 0.0)
@@ -40,6 +41,9 @@ class FakePorts:
         self.yolo_dies_after_hovers = yolo_dies_after_hovers
         self.planner_dies_after_hovers = planner_dies_after_hovers
         self.plan_calls = 0
+        self.mapper_dies_after_hovers = mapper_dies_after_hovers
+        self.disk_full_after_hovers = disk_full_after_hovers
+        self.halt = None
 
     def wait_ready(self): pass
     def world(self): return {"rows": 1, "trees_per_row": len(self.trees)}
@@ -99,8 +103,20 @@ class FakePorts:
         return True, ""
 
     def save_map(self, path):
+        if self.mapping_alive() is False:
+            return False
         open(path, "w").write("map")
         return True
+
+    def mapping_alive(self):
+        return self.mapper_dies_after_hovers is None or len(self.hovers) < self.mapper_dies_after_hovers
+
+    def recording_halt(self):
+        if self.halt is None and self.disk_full_after_hovers is not None \
+                and len(self.hovers) >= self.disk_full_after_hovers:
+            self.halt = {"reason": "the output disk is full: 3.0 MB free", "at_s": self.t, "messages": 40,
+                         "bag": "/x/mission.bag closed with 40 messages"}
+        return self.halt
 
     def save_fusion(self, timeout):
         return (None, "service /tree_fusion/save not available") if self.fusion is None else self.fusion
@@ -251,3 +267,40 @@ def test_a_sleep_interrupted_by_the_shutdown_is_a_stop_not_a_fault(tmp_path):
     assert not m["finished"] and m["stopped_in"] == "HOVERING"
     assert m["reason"].startswith("shutdown requested") and not ports.landed
     assert ports.recording_log == [] and ports.bag_closed >= 1   # interrupted in the settle time
+
+
+def test_a_mapper_that_dies_stops_the_tour_and_the_drone_flies_home_on_the_last_map(tmp_path):
+    ports = FakePorts(trees=4, mapper_dies_after_hovers=2)
+    _, on_disk = run(tmp_path, ports)
+    m = on_disk["mission"]
+    assert [w["status"] for w in on_disk["waypoints"]] == ["visited", "visited", "skipped", "skipped"]
+    assert on_disk["waypoints"][2]["message"] == "not tried: the mapping node is gone"
+    assert m["stopped_in"] == "PLANNING" and m["reason"].startswith("the mapping node is gone")
+    assert ports.plan_calls == 3                       # two waypoints and the planned way home
+    events = [text for _, text in m["events"]]
+    assert not any(t.startswith("flying home over the trees") for t in events)
+    assert any(t.startswith("map not saved") for t in events)
+    assert ports.landed and m["finished"] and m["states"][-1] == "DONE" and "map" not in on_disk["files"]
+
+
+def test_a_full_output_disk_is_said_once_and_the_mission_goes_on(tmp_path):
+    ports = FakePorts(trees=3, disk_full_after_hovers=1)
+    _, on_disk = run(tmp_path, ports)
+    m = on_disk["mission"]
+    assert [w["status"] for w in on_disk["waypoints"]] == ["visited"] * 3 and m["finished"]
+    halts = [e for e in m["events"] if e[1].startswith("recording halted")]
+    assert len(halts) == 1 and "the output disk is full" in halts[0][1] and "closed with 40" in halts[0][1]
+    assert halts[0][0] == on_disk["waypoints"][0]["hover"][1]   # said when it was seen, after hover 1
+    assert m["recording"]["reason"].startswith("the output disk is full")
+
+
+def test_a_mission_json_that_cannot_be_written_is_an_event_not_a_crash(tmp_path, monkeypatch):
+    from orchard_bringup.mission import record
+    def full(path, data):
+        raise OSError(28, "cannot write %s: No space left on device" % path)
+    monkeypatch.setattr(record, "write_json_atomic", full)
+    ex = MissionExecutive(MissionConfig.from_dict({}), FakePorts(), str(tmp_path), log=lambda s: None)
+    result = ex.run()
+    assert not ex.record_written and not (tmp_path / "mission.json").exists()
+    assert result["mission"]["finished"]
+    assert any(t.startswith("mission.json not written: cannot write") for _, t in result["mission"]["events"])

@@ -25,6 +25,8 @@ plain fakes). Times are sim seconds unless named wall.
     close_bag() -> path | None        close the recording (None: nothing recorded)
     perception_check() -> [(method, reason)]   the perception methods that stopped answering now
     perception_summary() -> dict      per method: frames sent while recording, answered, stopped when
+    mapping_alive() -> bool | None    whether the mapping node still serves its map (None: cannot say)
+    recording_halt() -> dict | None   why and when the recording halted for good (a full output disk)
     collisions() -> int; flown() -> m; trail() -> [(x, y, z)]; voxels() -> (N, 3) or None
     stopping() -> bool                shutdown requested (Ctrl-C, node killed)
 """
@@ -73,6 +75,8 @@ class MissionExecutive:
         self.sim_start = None
         self.landed_at = None
         self.no_planner = False   # the planning service is gone: fly home over the trees
+        self.halt_reported = False  # the recording's halt (a full disk) is in the events
+        self.record_written = False  # mission.json is on disk as it stands now
 
     # --- helpers ---------------------------------------------------------------------------
     def _on_state(self, state):
@@ -143,7 +147,7 @@ class MissionExecutive:
                 rec.collisions = max(rec.collisions, int(self.ports.collisions()))
             except Exception:
                 pass
-            rec.write()
+            self._write_record()
         return rec.to_dict()
 
     def _collect(self, result):
@@ -163,6 +167,9 @@ class MissionExecutive:
         self.ports.camera(cfg.camera_in_transit)
         consecutive_failures = 0
         for wp in rec.waypoints:
+            if self.ports.mapping_alive() is False:
+                self._mapping_gone(wp)
+                return
             self._go(State.PLANNING)
             outcome = plan_with_retries(self.ports.plan, self.ports.pose(), wp.pose, cfg.plan_attempts,
                                         cfg.injected_failures(wp.index), self.ports.stopping)
@@ -217,10 +224,32 @@ class MissionExecutive:
         for later in rec.waypoints[wp.index + 1:]:
             later.status, later.message = SKIPPED, "not tried: the planner is gone"
 
+    def _mapping_gone(self, wp):
+        """No mapper: nothing new enters the map the planner flies by; home on its last map, land."""
+        rec = self.record
+        rec.stopped_in, rec.reason = State.PLANNING.value, "the mapping node is gone: the tour stopped " \
+            "before waypoint %d; flown home on the planner's last map" % wp.index
+        self._event(rec.reason)
+        for later in rec.waypoints[wp.index:]:
+            later.status, later.message = SKIPPED, "not tried: the mapping node is gone"
+
     def _check_perception(self):
-        """Says at once when a perception method stops answering; the mission goes on without it."""
+        """Says at once when a perception method stops answering, or the recording halted (a full
+        output disk); the mission goes on without them."""
         for method, reason in self.ports.perception_check():
             self._event("%s stopped answering: %s; the mission goes on without it" % (method, reason))
+        self._check_recording()
+
+    def _check_recording(self):
+        halt = self.ports.recording_halt()
+        if halt is None:
+            return
+        self.record.recording = halt
+        if not self.halt_reported:
+            self.halt_reported = True
+            self.record.event(halt.get("at_s"), "recording halted: %s; %s; the mission goes on without "
+                              "recording" % (halt.get("reason"), halt.get("bag")))
+            self.log("recording halted: %s" % halt.get("reason"))
 
     def _return_and_land(self):
         rec, cfg = self.record, self.cfg
@@ -278,6 +307,8 @@ class MissionExecutive:
         map_file = os.path.join(self.output, "map.bt")
         if self.ports.save_map(map_file):
             rec.files["map"] = map_file
+        else:
+            self._event("map not saved to %s" % map_file)
         ok, message = self.ports.save_fusion(self.cfg.fusion_timeout)
         rec.fusion = {"saved": bool(ok), "available": ok is not None, "message": message}
         if not ok:
@@ -289,12 +320,21 @@ class MissionExecutive:
         rec.finished = True
         self._finalise_times()
         self._top_view()
-        rec.write()
+        self._write_record()
         ok, message = self.ports.write_report(self.output)
         rec.report = {"written": bool(ok), "message": message}
         if not ok:
             self._event("report not written: %s" % message)
         self._go(State.DONE)
+
+    def _write_record(self):
+        """mission.json now; a write that fails (a full disk) is an event, never the mission's end."""
+        try:
+            self.record.write()
+            self.record_written = True
+        except OSError as exc:
+            self.record_written = False
+            self._event("mission.json not written: %s" % (exc.strerror or exc))
 
     def _top_view(self):
         from .top_view import mission_top_view
@@ -333,6 +373,10 @@ class MissionExecutive:
         except Exception:  # the summary must not hide the fault that stopped the mission
             pass
         self._close_bag()
+        try:
+            self._check_recording()
+        except Exception:
+            pass
 
     def _close_bag(self):
         try:

@@ -16,6 +16,9 @@ class MissionNodeParams(ScoutFlightParams):
                                      low=0.0, low_open=True)
     bag_compression: str = param("lz4", "chunk compression of mission.bag: none | lz4 | bz2 (checked by "
                                  "ros_io.bag_recorder)")
+    min_free_space_mb: float = param(200.0, "MB the output disk must keep free: below it the recording halts "
+                                     "(the bag closed whole, room left for the mission's other outputs); 0 = "
+                                     "unwatched", low=0.0)
     pcp_frames_topic: str = param("/camera/depth/color/points", "PCP's input: the frames it is sent while "
                                   "recording (perception.launch pcp_input)")
     yolo_frames_topic: str = param("/camera/color/image_raw", "YOLO's input: the frames it is sent while recording")

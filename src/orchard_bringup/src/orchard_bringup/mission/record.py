@@ -81,6 +81,7 @@ class MissionRecord:
         self.events = []          # (sim s, text): faults and decisions, in order
         self.fusion = None
         self.perception = None        # method -> frames sent while recording, answered, stopped (perception_health)
+        self.recording = None         # why and when the recording halted for good (a full disk), or None
         self.report = None
         self.states = []
 
@@ -137,7 +138,8 @@ class MissionRecord:
                              "median_ms": _percentile(ms, 50), "p95_ms": _percentile(ms, 95),
                              "total_s": float(sum(self.plan_times))},
                 "states": list(self.states), "events": list(self.events),
-                "fusion": self.fusion, "perception": self.perception, "report": self.report,
+                "fusion": self.fusion, "perception": self.perception, "recording": self.recording,
+                "report": self.report,
             },
             "waypoints": [w.to_dict() for w in self.waypoints],
             "paths": {"scouting": self.paths["scouting"], "lane_pass": self.paths["lane_pass"],

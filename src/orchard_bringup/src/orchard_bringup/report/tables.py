@@ -163,6 +163,10 @@ def mission_table(report):
             text += "; **stopped** after %s s (sim): %s" % (num(h.get("stopped_at_s"), "%.1f"),
                                                            h.get("stopped_reason") or DASH)
         rows.append(["%s (frames sent while recording)" % method.upper(), text])
+    halt = m.get("recording")
+    if isinstance(halt, dict):
+        rows.append(["recording", "**halted** after %s s (sim): %s; %s" % (
+            num(halt.get("at_s"), "%.1f"), halt.get("reason") or DASH, halt.get("bag") or DASH)])
     planning = m.get("planning") or {}
     if planning:
         rows.append(["planning (segments, retries, median / p95 ms)", "%s, %s, %s / %s" % (

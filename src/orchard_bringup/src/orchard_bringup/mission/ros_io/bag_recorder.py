@@ -11,6 +11,10 @@ compares its stamp with each frame's, so the same frames count as live); recordi
 short tail after the gate closes, so a frame stamped inside the gate but delivered late is kept.
 The live detections (ANSWERS) are written whenever the bag is open; the last second of tf, odometry
 and camera_info before each hover (PREROLL_TOPICS) is written when its recording starts.
+
+A full output disk (output_space.OutputSpace below its margin, or a write failing for want of space)
+halts the recording for good: the bag is closed at once with what it holds, and halted() says why
+and when; the mission flies on, its perception answering live.
 """
 import collections
 import os
@@ -23,6 +27,7 @@ from orchard_msgs.msg import RecordingGate
 from orchard_plumbing import atomic_io
 
 from ...recording_gate import GATE_TOPIC
+from ..output_space import disk_fault
 
 DEFAULT_TOPICS = ["/camera/color/image_raw", "/camera/color/camera_info", "/camera/depth/image_rect_raw",
                   "/camera/depth/camera_info", "/camera/aligned_depth_to_color/image_raw",
@@ -61,7 +66,8 @@ COMPRESSIONS = ("none", "lz4", "bz2")
 
 
 class BagRecorder:
-    def __init__(self, path, topics=None, compression="none"):
+    def __init__(self, path, topics=None, compression="none", space=None):
+        """space: an output_space.OutputSpace watching the bag's disk (None: not watched)."""
         if compression not in COMPRESSIONS:
             raise ValueError("bag_compression %r: one of %s" % (compression, ", ".join(COMPRESSIONS)))
         self.compression = compression
@@ -84,6 +90,8 @@ class BagRecorder:
         self.topics = list(topics or DEFAULT_TOPICS)
         self.subs = []
         self.observer = None   # observer(topic, msg, recording): sees every message (perception health)
+        self.space = space
+        self.halt = None       # why and when the recording halted for good (a full disk), or None
 
     def start(self):
         """Subscribes (once). Call it after the node's typed waits on these topics (camera_info at
@@ -96,6 +104,12 @@ class BagRecorder:
     def _write(self, topic, msg):
         # rospy shares one subscription per topic and node: where the node subscribed to a topic
         # with its type first (/odom, ground truth), the messages come deserialised.
+        if self.bag is None:   # halted while these messages were being written
+            return
+        reason = self.space.check() if self.space is not None else None
+        if reason:
+            self._halt(reason)
+            return
         try:
             if isinstance(msg, rospy.AnyMsg):
                 header = getattr(msg, "_connection_header", None) or {}
@@ -106,8 +120,12 @@ class BagRecorder:
             else:
                 self.bag.write(topic, msg, rospy.Time.now())
             self.counts[topic] = self.counts.get(topic, 0) + 1
-        except Exception as exc:  # one bad message must not stop the recording
-            rospy.logwarn_throttle(5.0, "[mission] bag: %s not written: %s" % (topic, exc))
+        except Exception as exc:  # one bad message must not stop the recording; a full disk does
+            fault = disk_fault(exc)
+            if fault is not None:
+                self._halt("writing %s failed: %s" % (self.active_path, fault))
+            else:
+                rospy.logwarn_throttle(5.0, "[mission] bag: %s not written: %s" % (topic, exc))
 
     def _cb(self, msg, topic):
         if self.observer is not None:
@@ -120,6 +138,8 @@ class BagRecorder:
                 self.latched[topic] = msg
                 if self.bag is not None:
                     self._write(topic, msg)
+            elif self.halt is not None:
+                return
             elif self.bag is not None and (self.recording or topic in ANSWERS or rospy.Time.now() <= self.tail_until):
                 self._write(topic, msg)
             elif topic in PREROLL_TOPICS:
@@ -136,6 +156,13 @@ class BagRecorder:
         with self.lock:
             if self.closed:
                 return
+            if on and self.space is not None and self.halt is None:   # no hover records on a full disk
+                reason = self.space.check_now()
+                if reason:
+                    self._halt(reason)
+            if self.halt is not None:   # the gate still switches (the observer counts by it); nothing is written
+                self.recording = bool(on)
+                return
             if on and self.bag is None:
                 os.makedirs(os.path.dirname(os.path.abspath(self.path)), exist_ok=True)
                 self.bag = rosbag.Bag(self.active_path, "w", compression=self.compression)
@@ -151,8 +178,36 @@ class BagRecorder:
             if self.bag is not None:
                 self._write(GATE_TOPIC, gate if gate is not None else gate_message(on))
 
+    def _halt(self, reason):
+        """Recording stops for good; the bag is closed now with what it holds (caller holds the lock)."""
+        if self.halt is not None:
+            return
+        self.halt = {"reason": reason, "at_s": rospy.get_time(), "messages": sum(self.counts.values()),
+                     "bag": None}
+        self.halt["bag"] = self._close_bag()
+        rospy.logerr("[mission] recording halted: %s; %s. The mission goes on without recording.",
+                     reason, self.halt["bag"])
+
+    def _close_bag(self):
+        """Closes and renames the open bag; says what became of it."""
+        bag, self.bag = self.bag, None
+        if bag is None:
+            return "no bag had been opened"
+        try:
+            bag.close()
+        except OSError as exc:   # its index did not fit: the messages are there, unindexed
+            return "%s not closed whole (%s): `rosbag reindex` recovers its messages" % (self.active_path, exc)
+        os.replace(self.active_path, self.path)
+        return "%s closed with %d messages" % (self.path, sum(self.counts.values()))
+
+    def halted(self):
+        """None, or {reason, at_s (ROS time), messages, bag (what became of it)} once halted."""
+        with self.lock:
+            return dict(self.halt) if self.halt is not None else None
+
     def close(self):
-        """Closes the bag and renames it; returns the path or None when nothing was recorded."""
+        """Closes the bag and renames it; returns the path or None when no closed bag is there.
+        Raises OSError naming the bag when it cannot be closed whole (the .active file is kept)."""
         with self.lock:
             self.recording = False
             if self.closed:
@@ -160,8 +215,12 @@ class BagRecorder:
             self.closed = True
             for s in self.subs:
                 s.unregister()
-            if self.bag is None:
-                return None
-            self.bag.close()
-            os.replace(self.active_path, self.path)
-            return self.path
+            if self.bag is not None:
+                bag, self.bag = self.bag, None
+                try:
+                    bag.close()
+                except OSError as exc:
+                    raise OSError(exc.errno, "%s not closed whole (%s): `rosbag reindex` recovers its "
+                                  "messages" % (self.active_path, exc.strerror or exc), self.active_path) from exc
+                os.replace(self.active_path, self.path)
+            return self.path if os.path.exists(self.path) else None

@@ -20,6 +20,7 @@ from orchard_plumbing import messages
 from ...flight import drone, mapping_client, scouting
 from ...flight.localisation_report import (finite, fmt, localisation_report, row_direction, scout_plot_args,
                                            trees_of, truth_trees, world_params, write_localisation_outputs)
+from ...flight import names
 from ...flight.names import GROUND_TRUTH_TREES
 from ...flight.scout_params import as_scout_dict
 from ...flight.topics import Latest
@@ -34,6 +35,16 @@ NAME = "[mission]"
 PCP_ANSWERS = "/pcp/detections"     # the contract's detection topics (DESIGN.md)
 YOLO_ANSWERS = "/yolo/detections"
 PLANNER_GONE_WAIT = 5.0   # s of wall time: /plan_path missing after it answered once means its node is gone
+
+
+def _system_state():
+    """The master's [publishers, subscribers, services], each [[name, [node, ...]], ...]; None
+    when the master cannot say (it is gone)."""
+    try:
+        code, _, state = rospy.get_master().getSystemState()
+    except Exception:
+        return None
+    return state if code == 1 else None
 
 
 def pose_of(p):
@@ -207,11 +218,8 @@ class RosPorts:
 
     def _answer_publishers(self):
         """{method: whether a node publishes its answers now}; None when the master cannot say."""
-        try:
-            code, _, state = rospy.get_master().getSystemState()
-        except Exception:  # the master is gone: nothing can be said
-            return None
-        if code != 1:
+        state = _system_state()
+        if state is None:
             return None
         publishers = {topic: nodes for topic, nodes in state[0]}
         return {name: bool(publishers.get(m.answer_topic)) for name, m in self.health.methods.items()}
@@ -227,7 +235,22 @@ class RosPorts:
 
     # --- outputs ---------------------------------------------------------------------------
     def save_map(self, path):
-        return mapping_client.save_map(path, NAME)
+        try:
+            return mapping_client.save_map(path, NAME)
+        except (rospy.ServiceException, rospy.ROSException) as exc:   # the mapping node is gone
+            rospy.logerr("%s map not saved to %s: %s", NAME, path, exc)
+            return False
+
+    def mapping_alive(self):
+        """Whether a node still offers the mapping node's save_map service (None: the master cannot say)."""
+        state = _system_state()
+        if state is None:
+            return None
+        services = {name: nodes for name, nodes in state[2]}
+        return bool(services.get(rospy.resolve_name(names.SAVE_MAP)))
+
+    def recording_halt(self):
+        return self.recorder.halted()
 
     def save_fusion(self, timeout):
         try:
