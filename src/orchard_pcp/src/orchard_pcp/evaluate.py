@@ -27,7 +27,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 from orchard_plumbing.camera import EDGE_OFFSET, PinholeCamera
 
-from .frames import load_index, load_owner
+from .frames_folder import load_index, load_owner
 
 
 @dataclass
@@ -178,7 +178,7 @@ def evaluate_folder(folder, results, work, cfg=MatchConfig()):
         if res is None:
             continue
         points, ids = read_cluster_points(os.path.join(work, rec["name"] + "_clusters.bin"))
-        owner = load_owner(folder, rec["name"])
+        owner = load_owner(folder, rec)
         frames.append(score_frame(rec, res["clusters"], points, ids, owner, cfg))
     seen = {}
     for rec in index["frames"]:

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 from orchard_plumbing import atomic_io
 from orchard_plumbing.camera import PinholeCamera, depth_to_points
+from orchard_plumbing.yaml_file import YamlFileError, read_yaml
 
 from .frames import FRAMES_INDEX, FORMAT_VERSION
 from .pcd_io import write_pcd
@@ -52,9 +53,10 @@ def is_export(folder):
 
 def read_camera_info_k(path):
     """(width, height, fx, fy, cx, cy) of a camera_info YAML (rostopic echo layout)."""
-    import yaml
-    with open(path) as f:
-        info = yaml.safe_load(f)
+    try:
+        info = read_yaml(path)
+    except YamlFileError as exc:
+        raise ExportError(str(exc)) from None
     try:
         k = [float(v) for v in info["K"]]
         width, height = int(info["width"]), int(info["height"])

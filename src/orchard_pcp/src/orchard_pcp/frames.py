@@ -193,13 +193,3 @@ def _box_dict(b):
     d["in_range_fraction"] = float(getattr(b, "in_range_fraction", 0.0))
     return {k: (v.item() if isinstance(v, np.generic) else v) for k, v in d.items()}
 
-
-def load_owner(folder, name):
-    """(H, W) int16 owner image of a frame."""
-    with np.load(os.path.join(folder, name + "_owner.npz")) as z:
-        return z["owner"]
-
-
-def load_index(folder):
-    with open(os.path.join(folder, FRAMES_INDEX)) as f:
-        return json.load(f)

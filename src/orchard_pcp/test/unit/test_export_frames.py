@@ -15,7 +15,7 @@ import pytest
 
 from orchard_pcp import evaluate as ev
 from orchard_pcp import export_frames as xf
-from orchard_pcp.frames import load_index, load_owner
+from orchard_pcp.frames_folder import load_index, load_owner
 from orchard_pcp.pcd_io import read_pcd
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -99,7 +99,7 @@ def test_conversion_writes_the_evaluation_folder(png_export, converted):
         ok = ~np.isnan(cloud[..., 2])
         valid += ok.sum()
         assert np.allclose(cloud[ok], expect[ok], atol=1e-5)
-        owner = load_owner(out, rec["name"])
+        owner = load_owner(out, rec)
         assert set(np.unique(owner[owner >= 0]).tolist()) <= {b["tree_id"] for b in rec["trees"]}
     assert valid > 10000
 
@@ -115,7 +115,7 @@ def test_a_perfect_cluster_of_each_full_tree_scores_tp_and_the_heights_are_exact
     full_total = 0
     for rec in doc["frames"]:
         cloud = read_pcd(os.path.join(out, rec["name"] + ".pcd"))
-        owner = load_owner(out, rec["name"])
+        owner = load_owner(out, rec)
         full = [b["tree_id"] for b in rec["trees"] if ev.is_full(b, cfg)]
         full_total += len(full)
         clusters, pts, ids = [], [], []

@@ -7,6 +7,7 @@ import pytest
 pytest.importorskip("embreex")
 
 from orchard_pcp import frames  # noqa: E402
+from orchard_pcp.frames_folder import load_index, load_owner  # noqa: E402
 
 
 def test_lane_poses_look_across_at_each_row():
@@ -31,9 +32,9 @@ def test_render_one_small_frame(tmp_path):
     T = np.array(rec["T_map_optical"])
     assert abs(T[2, 3] - cfg.camera_height) < 1e-6               # optical centre at the set height
     assert abs(T[2, 2]) < 1e-9                                    # horizontal camera
-    index = frames.load_index(str(tmp_path))
+    index = load_index(str(tmp_path))
     assert len(index["world_trees"]) == 3
-    owner = frames.load_owner(str(tmp_path), rec["name"])
+    owner = load_owner(str(tmp_path), rec)
     assert owner.shape == (480, 640)
     centre = [b for b in rec["trees"] if b["tree_id"] == 1][0]   # the middle tree faces the camera
     assert centre["fully_in_view"] and centre["in_range_fraction"] > 0.9

@@ -190,4 +190,75 @@ TEST(OctreeIo, BadMapFilesAreRefusedByName)
     loadMapFile(writeFile("cut_n.bt", bytes.substr(0, cut)), &error);
 }
 
+// A few hundred generated bad .bt / .ot files: each is read or refused with the file named; none
+// crashes, throws or expands past the voxel limit.
+namespace
+{
+std::vector<std::pair<std::string, std::string>> fuzzedMapFiles(const std::string& whole, const std::string& ext)
+{
+  std::vector<std::pair<std::string, std::string>> out;
+  std::mt19937 rng(11);
+  const std::size_t data_at = whole.find("data\n") + 5;
+  for (std::size_t cut = 0; cut < whole.size(); cut += 1 + whole.size() / 90)
+    out.emplace_back("cut" + ext, whole.substr(0, cut));
+  for (std::size_t cut = data_at - 8; cut < data_at + 8 && cut < whole.size(); ++cut)
+    out.emplace_back("cut_header" + ext, whole.substr(0, cut));
+  for (int k = 0; k < 120; ++k)
+  {
+    std::string b = whole;
+    const int flips = 1 + static_cast<int>(rng() % 8);
+    for (int f = 0; f < flips; ++f)
+      b[rng() % b.size()] = static_cast<char>(rng() % 256);
+    out.emplace_back("flipped" + ext, b);
+  }
+  for (int k = 0; k < 40; ++k)
+  {
+    std::string b(1 + rng() % 3000, '\0');
+    for (char& c : b)
+      c = static_cast<char>(rng() % 256);
+    out.emplace_back("random" + ext, k % 2 ? whole.substr(0, data_at) + b : b);
+  }
+  const std::string body = whole.substr(data_at);
+  const std::string first = whole.substr(0, whole.find('\n') + 1);
+  for (const char* header : {"id OcTree\nsize 99999999999999\nres 0.1\ndata\n", "id OcTree\nsize 1\nres 0\ndata\n",
+                             "id OcTree\nsize 1\nres -0.1\ndata\n", "id OcTree\nsize 1\nres nan\ndata\n",
+                             "id OcTree\nsize 1\nres 1e-300\ndata\n", "id OcTree\nsize 1\nres 1e300\ndata\n",
+                             "id OcTree\nsize -5\nres 0.1\ndata\n", "id \nsize 1\nres 0.1\ndata\n",
+                             "id OcTree\nres 0.1\nres 0.2\ndata\ndata\n", "id OcTree\nsize 1\nres 0.1x\ndata\n"})
+    out.emplace_back("header" + ext, first + header + body);
+  return out;
+}
+}  // namespace
+
+TEST(OctreeIo, FuzzedMapFilesAreReadOrRefusedByName)
+{
+  std::unique_ptr<octomap::OcTree> tree = sample();
+  std::stringstream bt, ot;
+  tree->writeBinaryConst(bt);
+  tree->write(ot);
+  std::size_t cases = 0, refused = 0;
+  for (const auto& form : {std::make_pair(bt.str(), std::string(".bt")), std::make_pair(ot.str(), std::string(".ot"))})
+  {
+    for (const auto& c : fuzzedMapFiles(form.first, form.second))
+    {
+      const std::string path = writeFile("fuzz_" + c.first, c.second);
+      std::string error;
+      std::unique_ptr<octomap::OcTree> read;
+      ASSERT_NO_THROW(read = loadMapFile(path, &error)) << c.first;
+      ++cases;
+      if (!read)
+      {
+        ++refused;
+        EXPECT_NE(error.find(path), std::string::npos) << c.first << ": " << error;
+        continue;
+      }
+      EXPECT_GT(read->getResolution(), 0.0) << c.first;
+      EXPECT_TRUE(std::isfinite(read->getResolution())) << c.first;
+      std::remove(path.c_str());
+    }
+  }
+  EXPECT_GT(cases, 400u);
+  EXPECT_GT(refused, cases / 2);
+}
+
 }  // namespace orchard_plumbing

@@ -9,6 +9,7 @@ import json
 import numpy as np
 
 from orchard_plumbing import atomic_io
+from orchard_plumbing.yaml_file import read_yaml
 
 FORMAT_VERSION = 1
 
@@ -66,8 +67,7 @@ def write_truth(world, path):
 
 def read_truth(path):
     """The dict a truth file holds (see truth_to_dict)."""
+    if _is_yaml(path):
+        return read_yaml(path)
     with open(path) as f:
-        if _is_yaml(path):
-            import yaml
-            return yaml.safe_load(f)
         return json.load(f)

@@ -11,6 +11,7 @@ import sys
 from dataclasses import fields
 
 from orchard_plumbing import atomic_io
+from orchard_plumbing.yaml_file import read_yaml
 
 from .darknet_cfg import MODEL_NAMES, PACKAGE_DIR
 
@@ -18,9 +19,8 @@ CONFIG_DIR = os.path.join(PACKAGE_DIR, "config")
 
 
 def _load_yaml(path):
-    import yaml
-    with open(path) as f:
-        return yaml.safe_load(f) or {}
+    """The mapping of a config YAML; YamlFileError (a ValueError naming the file) when it is not one."""
+    return read_yaml(path)
 
 
 def _add_dataclass_args(parser, cls, skip=(), prefix=""):
@@ -65,11 +65,10 @@ def train_main(argv=None):
     _add_dataclass_args(p, TrainConfig)
     _add_dataclass_args(p, Augment, prefix="aug-")
     args = p.parse_args(argv)
-    values = _load_yaml(args.config or os.path.join(CONFIG_DIR, "train.yaml"))
-    cfg = TrainConfig.from_dict(values)
-    _overlay(cfg, vars(args))
-    _overlay(cfg.augment, vars(args), prefix="aug_")
     try:
+        cfg = TrainConfig.from_dict(_load_yaml(args.config or os.path.join(CONFIG_DIR, "train.yaml")))
+        _overlay(cfg, vars(args))
+        _overlay(cfg.augment, vars(args), prefix="aug_")
         cfg.validate()
         history = train(cfg, resume=args.resume)
     except (TrainConfigError, ValueError, OSError) as exc:

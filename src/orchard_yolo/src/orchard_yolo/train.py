@@ -113,8 +113,13 @@ class TrainConfig:
         if unknown:
             raise TrainConfigError("unknown training key(s): %s" % ", ".join(sorted(unknown)))
         cfg = cls(**d)
+        if aug is not None and not isinstance(aug, Augment):
+            try:
+                aug = Augment(**aug)
+            except TypeError as exc:   # not a mapping, or a key Augment does not have
+                raise TrainConfigError("augment: a mapping of Augment keys (%s)" % exc) from None
         if aug is not None:
-            cfg.augment = aug if isinstance(aug, Augment) else Augment(**aug)
+            cfg.augment = aug
         return cfg
 
 

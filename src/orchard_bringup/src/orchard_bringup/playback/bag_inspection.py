@@ -111,6 +111,7 @@ def open_bag(path):
 
 def inspect_bag(path, verify=True):
     """BagInfo of ``path``; PlaybackError when the bag is missing, empty, unindexed or truncated."""
+    import genpy
     import rosbag
     bag = open_bag(path)
     try:
@@ -131,7 +132,8 @@ def inspect_bag(path, verify=True):
                     raise PlaybackError("bag %s is truncated: its index lists %d messages, %d can be read"
                                         % (path, result.message_count, n), reindex_hint(path))
                 result.verified = True
-        except (rosbag.ROSBagException, OSError, ValueError, KeyError, IndexError) as exc:
+        except (rosbag.ROSBagException, genpy.DeserializationError, OSError, ValueError, KeyError,
+                IndexError) as exc:   # a cut file, or a message whose bytes are not its type's
             raise PlaybackError("bag %s is truncated or corrupt: reading it failed (%s: %s)"
                                 % (path, type(exc).__name__, exc), reindex_hint(path))
         return result
