@@ -4,7 +4,7 @@
 # Frame: map (REP-103/105: x east, y north, z up); the ground is z = slope_x * x + slope_y * y.
 rows: 3                       # (int, -, [1, 100]) number of tree rows - sec. 4 (the paper's world: 15 trees)
 trees_per_row: 5              # (int, -, [1, 200]) planting slots per row - sec. 4
-row_spacing: 4.0              # (float, m, (0, 50]) between row centre lines; rows must be farther apart than trees - sec. 4.3
+row_spacing: 4.0              # (float, m, (tree_spacing, 50]; (0, 50] for one row) between row centre lines: rows farther apart than trees - sec. 4.3
 tree_spacing: 1.5             # (float, m, (0, 50]) between trees along a row - sec. 4.3
 row_angle: 0.0                # (float, deg, [-360, 360]) rows vs the map x axis, counter-clockwise; rows stack at +90 deg
 missing: 0                    # (int, -, [0, rows*trees_per_row - 1]) planting slots left empty at random; ids stay contiguous

@@ -47,6 +47,10 @@ class GoalStatus:
         return self.status in TERMINAL
 
 
+# A goal slower than this would not end in any flight's time (1e-6 m/s: 1000 days for 100 m).
+MIN_GOAL_SPEED = 0.01   # m/s
+
+
 def validate_goal(goal, world_bounds_min, world_bounds_max, ground_z_fn, drone_radius,
                   gimbal_limits=None):
     """Return None for a flyable goal, else a message naming the problem.
@@ -63,6 +67,9 @@ def validate_goal(goal, world_bounds_min, world_bounds_max, ground_z_fn, drone_r
         return "goal gimbal_pitch is %r: it must be finite, or NaN to keep the gimbal" % goal.gimbal_pitch
     if goal.speed < 0.0:
         return "goal speed %.3g m/s is negative (0 = the drone's maximum)" % goal.speed
+    if 0.0 < goal.speed < MIN_GOAL_SPEED:
+        return ("goal speed %.3g m/s is below the slowest a goal is flown at (%.3g m/s; 0 = the drone's "
+                "maximum)" % (goal.speed, MIN_GOAL_SPEED))
     if goal.tolerance < 0.0:
         return "goal tolerance %.3g m is negative (0 = the drone's default)" % goal.tolerance
     if gimbal_limits is not None and not math.isnan(goal.gimbal_pitch):

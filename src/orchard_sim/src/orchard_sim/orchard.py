@@ -317,13 +317,24 @@ def _grow_tree(config, row, slot, height):
     return parts
 
 
-def tree_truth_from_geometry(prims, owner, x, y, z_ground):
+def indices_by_owner(owners, wanted):
+    """{owner: the indices of its entries in `owners`, in their order} for each of `wanted`: one
+    sort for all, where a mask per owner would scan every primitive once per tree."""
+    order = np.argsort(owners, kind="stable")
+    ranked = owners[order]
+    lo = np.searchsorted(ranked, wanted, "left")
+    hi = np.searchsorted(ranked, wanted, "right")
+    return {int(w): order[a:b] for w, a, b in zip(wanted, lo, hi)}
+
+
+def tree_truth_from_geometry(prims, owner, x, y, z_ground, seg_index=None, ell_index=None):
     """Height, trunk diameter, crown width and box (TreeTruth fields) of `owner`'s primitives.
+    seg_index / ell_index: indices_by_owner of the segments / ellipsoids (else found here).
 
     Segments count as capsules (the collision model), ellipsoids exactly.
     """
-    s = prims.seg_owner == owner
-    e = prims.ell_owner == owner
+    s = seg_index[owner] if seg_index is not None else np.nonzero(prims.seg_owner == owner)[0]
+    e = ell_index[owner] if ell_index is not None else np.nonzero(prims.ell_owner == owner)[0]
     p0, p1, r0, r1 = prims.seg_p0[s], prims.seg_p1[s], prims.seg_r0[s], prims.seg_r1[s]
     c, rad = prims.ell_center[e], prims.ell_radii[e]
     lo = np.min(np.concatenate([p0 - r0[:, None], p1 - r1[:, None], c - rad]), axis=0)
@@ -478,8 +489,11 @@ def generate_world(config=None):
         trees.append((tree_id, row, slot, x, y, z_ground))
     # Truth is measured after assembly, on exactly the primitives the sensors and collisions see.
     tree_prims = collector.primitives()
+    ids = np.arange(len(trees))
+    seg_index = indices_by_owner(tree_prims.seg_owner, ids)
+    ell_index = indices_by_owner(tree_prims.ell_owner, ids)
     truths = [TreeTruth(id=i, row=row, index_in_row=slot, x=x, y=y, z_ground=zg,
-                        **tree_truth_from_geometry(tree_prims, i, x, y, zg))
+                        **tree_truth_from_geometry(tree_prims, i, x, y, zg, seg_index, ell_index))
               for i, row, slot, x, y, zg in trees]
     _vegetation(config, truths, collector)
     if config.forest:

@@ -82,18 +82,24 @@ def default_home(world, offset=2.0):
 class Simulator:
     """World + kinematic drone + simulated D435i, stepped by `step()`."""
 
-    def __init__(self, world, drone_cfg, camera_cfg, sim_cfg, lighting=None, log=None):
-        """log: called with a line when the renderer falls back to ray casting."""
+    def __init__(self, world, drone_cfg, camera_cfg, sim_cfg, lighting=None, log=None, progress=None):
+        """log: called with a line when the renderer falls back to ray casting. progress: called
+        with a line as each part is built (a large orchard takes minutes)."""
         import time as _time
         self._wall = _time.perf_counter
+        progress = progress or (lambda line: None)
         self.world = world
         self.drone_cfg = drone_cfg
         self.camera_cfg = camera_cfg
         self.sim_cfg = sim_cfg
         self.lighting = lighting or lighting_for_day(world.config.day)
+        t = self._wall()
         self.mesh = build_mesh(world)
+        progress("mesh: %d triangles in %.1f s; building the renderer" % (self.mesh.n_triangles, self._wall() - t))
+        t = self._wall()
         seed = world.config.seed if sim_cfg.noise_seed < 0 else sim_cfg.noise_seed
         self.renderer = make_renderer(self.mesh, self.lighting, backend=sim_cfg.renderer, log=log, seed=seed)
+        progress("renderer built in %.1f s" % (self._wall() - t))
         self.tree_index = TreeVertexIndex(self.mesh)
         self.collision_checker = CollisionChecker(world)
         self._noise_seed = seed if camera_cfg.noise.seed < 0 else camera_cfg.noise.seed

@@ -60,8 +60,10 @@ class WorldConfig:
         """
         self.rows = check_int("rows", self.rows, 1, MAX_ROWS)
         self.trees_per_row = check_int("trees_per_row", self.trees_per_row, 1, MAX_TREES_PER_ROW)
-        check_range("row_spacing", self.row_spacing, 0.0, MAX_SPACING, low_open=True)
         check_range("tree_spacing", self.tree_spacing, 0.0, MAX_SPACING, low_open=True)
+        # The localisation tells rows apart by the gap between them (sec. 4.3): wider than a tree's.
+        check_range("row_spacing", self.row_spacing, self.tree_spacing if self.rows > 1 else 0.0, MAX_SPACING,
+                    low_open=True)
         check_range("row_angle", self.row_angle, -360.0, 360.0)
         # At least one tree must remain, or there is nothing to scout.
         self.missing = check_int("missing", self.missing, 0, self.rows * self.trees_per_row - 1)

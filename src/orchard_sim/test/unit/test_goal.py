@@ -73,6 +73,12 @@ def test_negative_speed_and_tolerance_rejected():
     assert "tolerance" in check(FlyToGoal(10, 5, 2, 0.0, tolerance=-0.1))
 
 
+def test_a_goal_too_slow_to_end_is_rejected():
+    assert "below the slowest a goal is flown at" in check(FlyToGoal(10, 5, 2, 0.0, speed=1e-6))
+    assert check(FlyToGoal(10, 5, 2, 0.0, speed=0.0)) is None      # 0: the drone's maximum
+    assert check(FlyToGoal(10, 5, 2, 0.0, speed=0.01)) is None
+
+
 @pytest.mark.parametrize("axis,target,bounds", [
     ("x", (41.0, 5.0, 2.0), "[-5.000, 40.000]"),
     ("x", (-5.5, 5.0, 2.0), "[-5.000, 40.000]"),

@@ -22,6 +22,7 @@ def test_defaults_are_the_papers_orchard_and_valid():
 
 @pytest.mark.parametrize("values, param", [
     (dict(row_spacing=-4.0), "row_spacing"),
+    (dict(row_spacing=1.0), "row_spacing"),              # rows closer than the trees in them
     (dict(tree_spacing=0.0), "tree_spacing"),
     (dict(tree_spacing=60.0), "tree_spacing"),
     (dict(rows=0), "rows"),
