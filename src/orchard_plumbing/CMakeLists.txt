@@ -16,7 +16,7 @@ if(CATKIN_ENABLE_TESTING)
   # The C++ headers, master-free: cloud check, parameter reader, depth to points, rotations, octree I/O.
   catkin_add_gtest(test_plumbing_headers test/gtest/main.cpp test/gtest/test_cloud_check.cpp
     test/gtest/test_params.cpp test/gtest/test_depth_to_points.cpp test/gtest/test_rotation.cpp
-    test/gtest/test_octree_io.cpp)
+    test/gtest/test_octree_io.cpp test/gtest/test_atomic_file.cpp)
   target_link_libraries(test_plumbing_headers ${catkin_LIBRARIES} ${OCTOMAP_LIBRARIES})
 endif()
 

@@ -31,11 +31,6 @@ std::string prob(const char* name, double v, double lo, double hi)
   s << name << " = " << v << " is outside (" << lo << ", " << hi << ")";
   return s.str();
 }
-
-bool endsWith(const std::string& s, const std::string& suffix)
-{
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
 }  // namespace
 
 std::string OctomapServerConfig::validate() const
@@ -465,25 +460,20 @@ nav_msgs::OccupancyGrid OctomapServer::projectedMessage(const std_msgs::Header& 
 bool OctomapServer::saveMap(orchard_msgs::SaveMap::Request& req, orchard_msgs::SaveMap::Response& res)
 {
   std::lock_guard<std::mutex> lock(mutex_);
-  bool ok = false;
-  if (endsWith(req.filename, ".bt"))
-    ok = tree_->writeBinaryConst(req.filename);  // const: keeps the probabilities of the live map
-  else if (endsWith(req.filename, ".ot"))
-    ok = tree_->write(req.filename);
-  else
-  {
-    res.success = false;
-    res.message = "file name '" + req.filename + "' must end in .bt (binary tree) or .ot (full tree)";
-    return true;
-  }
-  res.success = ok;
+  std::string error;
+  // Binary: writeBinaryConst keeps the probabilities of the live map. Atomic: a full disk or a
+  // device at the path leaves the old file, never half a map.
+  res.success = orchard_plumbing::saveMapFile(*tree_, req.filename, &error);
   std::ostringstream s;
-  if (ok)
+  if (res.success)
     s << "saved " << tree_->size() << " nodes at " << tree_->getResolution() << " m to " << req.filename;
   else
-    s << "could not write " << req.filename;
+    s << "could not save the map: " << error;
   res.message = s.str();
-  ROS_INFO("[orchard_mapping::OctomapServer::saveMap] %s", res.message.c_str());
+  if (res.success)
+    ROS_INFO("[orchard_mapping::OctomapServer::saveMap] %s", res.message.c_str());
+  else
+    ROS_ERROR("[orchard_mapping::OctomapServer::saveMap] %s", res.message.c_str());
   return true;
 }
 

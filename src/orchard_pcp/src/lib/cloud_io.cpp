@@ -2,6 +2,7 @@
 
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
+#include <orchard_plumbing/atomic_file.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -160,18 +161,17 @@ std::string resultToJson(const Result& r, const std::string& source, const JsonO
 }
 
 void writeClusterPoints(const Result& r, const std::string& path, std::size_t min_points) {
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw std::runtime_error(path + ": cannot be written");
+  std::string bytes;
   for (const auto& c : r.clusters) {
     if (c.point_count < min_points) continue;
     for (int i : c.indices) {
       const auto& p = (*r.objects)[i];
       const float rec[4] = {p.x, p.y, p.z, static_cast<float>(c.id)};
-      out.write(reinterpret_cast<const char*>(rec), sizeof(rec));
+      bytes.append(reinterpret_cast<const char*>(rec), sizeof(rec));
     }
   }
-  out.close();
-  if (!out) throw std::runtime_error(path + ": cannot be written (" + std::strerror(errno) + ")");
+  std::string error;
+  if (!orchard_plumbing::writeFileAtomic(path, bytes, &error)) throw std::runtime_error(error);
 }
 
 }  // namespace orchard_pcp

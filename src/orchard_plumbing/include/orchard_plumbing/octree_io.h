@@ -19,6 +19,8 @@
 #include <octomap/AbstractOcTree.h>
 #include <octomap/OcTree.h>
 
+#include "orchard_plumbing/atomic_file.h"
+
 namespace orchard_plumbing
 {
 /// What a well-formed octree stream holds.
@@ -296,6 +298,28 @@ inline std::unique_ptr<octomap::OcTree> loadMapFile(const std::string& filename,
   if (!tree)
     return fail(why);
   return tree;
+}
+
+/// Saves tree to a .bt (binary) or .ot (full) file atomically (atomic_file.h): never a half-written
+/// file in place of a good one, never over a device or a link. false and *error naming the file.
+inline bool saveMapFile(const octomap::OcTree& tree, const std::string& filename, std::string* error)
+{
+  using octree_io_detail::endsWith;
+  const bool binary = endsWith(filename, ".bt");
+  if (!binary && !endsWith(filename, ".ot"))
+  {
+    if (error)
+      *error = "'" + filename + "': a map file must end in .bt (binary octree) or .ot (full octree)";
+    return false;
+  }
+  std::stringstream stream;
+  if (!(binary ? tree.writeBinaryConst(stream) : tree.write(stream)))
+  {
+    if (error)
+      *error = "'" + filename + "': liboctomap could not serialise the map";
+    return false;
+  }
+  return writeFileAtomic(filename, stream.str(), error);
 }
 
 }  // namespace orchard_plumbing

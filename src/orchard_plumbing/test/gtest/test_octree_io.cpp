@@ -159,6 +159,25 @@ TEST(OctreeIo, LoadMapFile)
   std::remove(ot.c_str());
 }
 
+TEST(OctreeIo, SaveMapFileWritesWhatLoadMapFileReads)
+{
+  std::unique_ptr<octomap::OcTree> tree = sample();
+  std::string error;
+  for (const std::string ext : {".bt", ".ot"})
+  {
+    const std::string path = testing::TempDir() + "orchard_plumbing_saved" + ext;
+    ASSERT_TRUE(saveMapFile(*tree, path, &error)) << error;
+    std::unique_ptr<octomap::OcTree> back = loadMapFile(path, &error);
+    ASSERT_TRUE(back) << error;
+    expectSameOccupancy(*tree, *back);
+    std::remove(path.c_str());
+  }
+  EXPECT_FALSE(saveMapFile(*tree, testing::TempDir() + "no_such_folder/map.bt", &error));
+  EXPECT_NE(error.find("cannot create a temp file beside it"), std::string::npos) << error;
+  EXPECT_FALSE(saveMapFile(*tree, testing::TempDir() + "map.pcd", &error));
+  EXPECT_NE(error.find("must end in .bt"), std::string::npos) << error;
+}
+
 TEST(OctreeIo, BadMapFilesAreRefusedByName)
 {
   std::string error;
