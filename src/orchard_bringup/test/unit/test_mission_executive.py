@@ -18,7 +18,7 @@ class FakePorts:
 
     def __init__(self, trees=3, fly_fail_at=(), stop_after_hovers=None, fusion=None, report_ok=True,
                  yolo_dies_after_hovers=None, planner_dies_after_hovers=None, mapper_dies_after_hovers=None,
-                 disk_full_after_hovers=None):
+                 disk_full_after_hovers=None, fusion_dies_after_hovers=None):
         self.t = 0.0
         self.here = Pose(-2.0, 0.0, 0.0)
         self.home_pose = Pose(-2.0, 0.0, 0.0)
@@ -44,6 +44,7 @@ class FakePorts:
         self.mapper_dies_after_hovers = mapper_dies_after_hovers
         self.disk_full_after_hovers = disk_full_after_hovers
         self.halt = None
+        self.fusion_dies_after_hovers = fusion_dies_after_hovers
 
     def wait_ready(self): pass
     def world(self): return {"rows": 1, "trees_per_row": len(self.trees)}
@@ -110,6 +111,9 @@ class FakePorts:
 
     def mapping_alive(self):
         return self.mapper_dies_after_hovers is None or len(self.hovers) < self.mapper_dies_after_hovers
+
+    def fusion_alive(self):
+        return self.fusion_dies_after_hovers is None or len(self.hovers) < self.fusion_dies_after_hovers
 
     def recording_halt(self):
         if self.halt is None and self.disk_full_after_hovers is not None \
@@ -304,3 +308,19 @@ def test_a_mission_json_that_cannot_be_written_is_an_event_not_a_crash(tmp_path,
     assert not ex.record_written and not (tmp_path / "mission.json").exists()
     assert result["mission"]["finished"]
     assert any(t.startswith("mission.json not written: cannot write") for _, t in result["mission"]["events"])
+
+
+def test_a_fusion_node_that_dies_is_said_once_and_the_mission_goes_on(tmp_path):
+    ports = FakePorts(trees=3, fusion_dies_after_hovers=1, fusion=(None, "service /tree_fusion/save not available"))
+    _, on_disk = run(tmp_path, ports)
+    m = on_disk["mission"]
+    assert [w["status"] for w in on_disk["waypoints"]] == ["visited"] * 3 and m["finished"]
+    gone = [e for e in m["events"] if e[1].startswith("tree_fusion is gone")]
+    assert len(gone) == 1 and gone[0][0] == on_disk["waypoints"][0]["hover"][1]
+    assert m["fusion"]["available"] is False
+
+
+def test_a_fusion_node_never_started_is_not_reported_gone(tmp_path):
+    ports = FakePorts(trees=2, fusion_dies_after_hovers=0)
+    _, on_disk = run(tmp_path, ports)
+    assert not any(t.startswith("tree_fusion is gone") for _, t in on_disk["mission"]["events"])

@@ -26,6 +26,7 @@ plain fakes). Times are sim seconds unless named wall.
     perception_check() -> [(method, reason)]   the perception methods that stopped answering now
     perception_summary() -> dict      per method: frames sent while recording, answered, stopped when
     mapping_alive() -> bool | None    whether the mapping node still serves its map (None: cannot say)
+    fusion_alive() -> bool | None     whether tree_fusion still offers its save service (None: cannot say)
     recording_halt() -> dict | None   why and when the recording halted for good (a full output disk)
     collisions() -> int; flown() -> m; trail() -> [(x, y, z)]; voxels() -> (N, 3) or None
     stopping() -> bool                shutdown requested (Ctrl-C, node killed)
@@ -77,6 +78,7 @@ class MissionExecutive:
         self.no_planner = False   # the planning service is gone: fly home over the trees
         self.halt_reported = False  # the recording's halt (a full disk) is in the events
         self.record_written = False  # mission.json is on disk as it stands now
+        self.fusion_state = None     # None: not seen yet; "running"; "gone" (reported)
 
     # --- helpers ---------------------------------------------------------------------------
     def _on_state(self, state):
@@ -238,7 +240,18 @@ class MissionExecutive:
         output disk); the mission goes on without them."""
         for method, reason in self.ports.perception_check():
             self._event("%s stopped answering: %s; the mission goes on without it" % (method, reason))
+        self._check_fusion()
         self._check_recording()
+
+    def _check_fusion(self):
+        """tree_fusion gone (once seen running): its live per-tree results are lost; said at once."""
+        alive = self.ports.fusion_alive()
+        if alive and self.fusion_state is None:
+            self.fusion_state = "running"
+        elif alive is False and self.fusion_state == "running":
+            self.fusion_state = "gone"
+            self._event("tree_fusion is gone: the live per-tree results are lost; the mission goes on, and "
+                        "playback.launch on mission.bag computes them again")
 
     def _check_recording(self):
         halt = self.ports.recording_halt()

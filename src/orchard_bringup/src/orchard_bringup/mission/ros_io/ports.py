@@ -34,6 +34,7 @@ from .bag_recorder import gate_message, header_stamp
 NAME = "[mission]"
 PCP_ANSWERS = "/pcp/detections"     # the contract's detection topics (DESIGN.md)
 YOLO_ANSWERS = "/yolo/detections"
+FUSION_SAVE = "/tree_fusion/save"
 PLANNER_GONE_WAIT = 5.0   # s of wall time: /plan_path missing after it answered once means its node is gone
 
 
@@ -45,6 +46,14 @@ def _system_state():
     except Exception:
         return None
     return state if code == 1 else None
+
+
+def _offered(service):
+    """Whether a node offers service now; None when the master cannot say."""
+    state = _system_state()
+    if state is None:
+        return None
+    return bool({name: nodes for name, nodes in state[2]}.get(rospy.resolve_name(service)))
 
 
 def pose_of(p):
@@ -243,25 +252,25 @@ class RosPorts:
 
     def mapping_alive(self):
         """Whether a node still offers the mapping node's save_map service (None: the master cannot say)."""
-        state = _system_state()
-        if state is None:
-            return None
-        services = {name: nodes for name, nodes in state[2]}
-        return bool(services.get(rospy.resolve_name(names.SAVE_MAP)))
+        return _offered(names.SAVE_MAP)
+
+    def fusion_alive(self):
+        """Whether tree_fusion still offers its save service (None: the master cannot say)."""
+        return _offered(FUSION_SAVE)
 
     def recording_halt(self):
         return self.recorder.halted()
 
     def save_fusion(self, timeout):
         try:
-            rospy.wait_for_service("/tree_fusion/save", timeout=max(timeout, 0.1))
+            rospy.wait_for_service(FUSION_SAVE, timeout=max(timeout, 0.1))
         except rospy.ROSException:
-            return None, "service /tree_fusion/save not available after %.0f s" % timeout
+            return None, "service %s not available after %.0f s" % (FUSION_SAVE, timeout)
         try:
-            res = rospy.ServiceProxy("/tree_fusion/save", Trigger)()
+            res = rospy.ServiceProxy(FUSION_SAVE, Trigger)()
             return res.success, res.message
         except rospy.ServiceException as exc:
-            return False, "/tree_fusion/save failed: %s" % exc
+            return False, "%s failed: %s" % (FUSION_SAVE, exc)
 
     def write_report(self, output):
         try:
