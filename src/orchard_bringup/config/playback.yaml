@@ -16,8 +16,9 @@ use_tf: auto                 # (str) auto | true | false: auto = use the bag's t
 camera_pitch: 0.0            # (float, deg, [-90, 90]) fixed camera pitch without tf, + = looking down (the
                              #   paper held the D435i horizontal between the rows, sec. 5)
 camera_height: 1.2           # (float, m, [0, 100]) fixed camera height above the ground without tf
-pcp_input: auto              # (str) auto | cloud | depth: auto = the point cloud when the bag has one, else the
-                             #   depth image + camera_info (orchard_pcp input:=depth)
+pcp_input: auto              # (str) auto | cloud | depth | aligned: auto = the point cloud when the bag has one,
+                             #   else the depth image + camera_info (orchard_pcp input:=depth), else the depth
+                             #   aligned to colour + the colour camera_info (realsense-ros aligned-depth recordings)
 mapping: auto                # (str) auto | true | false: OctoMap + tree localisation (sec. 4.2-4.3) from the
                              #   bag's clouds; auto = when it has a point cloud and tf
 step: true                   # (bool) true: publish the bag message by message, waiting for each detector's

@@ -5,7 +5,11 @@
        fused detector, the section 8 evaluation; /tree_fusion/save writes OUTPUT/perception.json).
        Topics follow realsense-ros (DESIGN.md). -->
   <arg name="camera" default="camera" doc="realsense-ros namespace of the colour and depth topics"/>
-  <arg name="pcp_input" default="cloud" doc="cloud: /camera/depth/color/points; depth: depth image + camera_info"/>
+  <arg name="pcp_input" default="cloud" doc="cloud: /camera/depth/color/points; depth: the depth image + its camera_info; aligned: the depth aligned to colour + the colour camera_info (realsense-ros aligned-depth recordings)"/>
+  <arg name="pcp_depth" default="$(eval '/' + arg('camera') + ('/aligned_depth_to_color/image_raw' if arg('pcp_input') == 'aligned' else '/depth/image_rect_raw'))"
+       doc="PCP's depth image (pcp_input depth or aligned)"/>
+  <arg name="pcp_depth_info" default="$(eval '/' + arg('camera') + ('/color/camera_info' if arg('pcp_input') == 'aligned' else '/depth/camera_info'))"
+       doc="the camera_info of that depth image"/>
   <arg name="pcp_fast" default="true" doc="orchard_pcp's fast configuration (same detections as the paper's order)"/>
   <arg name="season" default="leafy" doc="leafy | leafless: picks orchard_pcp's orchard configuration (config/pcp_SEASON.yaml)"/>
   <arg name="pcp_overlay" default="$(find orchard_pcp)/config/pcp_$(arg season).yaml"
@@ -23,12 +27,12 @@
   <arg name="fusion_config" default="$(find orchard_bringup)/config/fusion.yaml" doc="tree_fusion parameters"/>
 
   <include file="$(find orchard_pcp)/launch/pcp.launch">
-    <arg name="input" value="$(arg pcp_input)"/>
+    <arg name="input" value="$(eval 'depth' if arg('pcp_input') == 'aligned' else arg('pcp_input'))"/>
     <arg name="fast" value="$(arg pcp_fast)"/>
     <arg name="overlay" value="$(arg pcp_overlay)"/>
     <arg name="points" value="/$(arg camera)/depth/color/points"/>
-    <arg name="depth" value="/$(arg camera)/depth/image_rect_raw"/>
-    <arg name="camera_info" value="/$(arg camera)/depth/camera_info"/>
+    <arg name="depth" value="$(arg pcp_depth)"/>
+    <arg name="camera_info" value="$(arg pcp_depth_info)"/>
     <arg name="map_frame" value="$(arg map_frame)"/>
     <!-- every recorded frame answered, live as on playback, when the CPU is busy -->
     <arg name="queue_size" value="3"/>

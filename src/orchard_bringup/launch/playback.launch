@@ -12,7 +12,7 @@
   <arg name="use_tf" default="auto" doc="auto | true | false: false = fixed camera_pitch / camera_height"/>
   <arg name="camera_pitch" default="0.0" doc="deg, + = down: the camera pose without tf"/>
   <arg name="camera_height" default="1.2" doc="m above the ground: the camera pose without tf"/>
-  <arg name="pcp_input" default="auto" doc="auto | cloud | depth"/>
+  <arg name="pcp_input" default="auto" doc="auto | cloud | depth | aligned"/>
   <arg name="step" default="true" doc="true: deterministic stepping; false: rosbag play -r rate"/>
   <arg name="frames" default="all" doc="all | answered: only the frames the live run answered (a mission bag's recorded detections)"/>
   <arg name="rate" default="0.2" doc="rosbag play rate when step is false"/>

@@ -5,6 +5,8 @@
 # Frame: the cloud's optical frame (x right, y down, z forward), e.g. camera_depth_optical_frame.
 
 order: paper                  # (paper|crop_first) paper = fig. 6: NaN removal, voxel grid, ROI crop; crop_first = NaN removal + ROI crop grown by two voxel diagonals in one pass, voxel grid, exact crop (the same voxels, from ~3x fewer points) - sec. 6
+range_max: 10.0               # (double, m, (0, 1000]) points farther from the camera are dropped with the NaNs, before the voxel grid: no
+                              #   D435i depth is data beyond ~10 m, and saturated pixels (65.535 m) overflow the voxel index - sec. 6
 
 voxel:
   enabled: true               # (bool) voxel-grid downsampling - sec. 6

@@ -179,12 +179,37 @@ def test_renamed_topics_are_published_under_the_realsense_names(tmp_path):
 
 
 def test_missing_topics_are_all_named(tmp_path):
-    bag = write_bag(str(tmp_path / "x.bag"), color="none", skip=("/camera/depth/camera_info",))
+    bag = write_bag(str(tmp_path / "x.bag"), color="none",
+                    skip=("/camera/depth/camera_info", "/camera/aligned_depth_to_color/image_raw"))
     with pytest.raises(PlaybackError) as err:
         make_plan(inspect_bag(bag), PlanOptions())
     text = str(err.value)
     assert "/camera/color/image_raw (or /camera/color/image_raw/compressed)" in text
-    assert "/camera/depth/camera_info" in text and "/camera/depth/color/points" in text
+    assert "/camera/depth/camera_info or /camera/aligned_depth_to_color/image_raw or a point cloud " \
+        "/camera/depth/color/points" in text
+
+
+ALIGNED_ONLY = ("/camera/depth/image_rect_raw", "/camera/depth/camera_info")
+
+
+def test_an_aligned_depth_recording_feeds_pcp_the_aligned_depth_and_the_colour_intrinsics(tmp_path):
+    """realsense-ros' rs_aligned_depth.launch: colour, aligned depth, their camera_info, no raw depth."""
+    plan = make_plan(inspect_bag(write_bag(str(tmp_path / "rs.bag"), skip=ALIGNED_ONLY)), PlanOptions())
+    aligned = "/camera/aligned_depth_to_color/image_raw"
+    assert plan.pcp_input == "aligned" and plan.pcp_stream.bag_topic == aligned
+    assert plan.consumers[aligned] == {PCP, YOLO}
+    assert plan.consumers["/camera/color/camera_info"] == {PCP, YOLO}
+    assert plan.triggers == {"/camera/color/image_raw": YOLO, aligned: PCP}
+    from orchard_bringup.playback.config import PlaybackConfig
+    from orchard_bringup.playback.perception_args import perception_args
+    args, _ = perception_args(plan, PlaybackConfig(), {"pcp_input", "camera", "pcp_depth"})
+    assert "pcp_input:=aligned" in args and not any(a.startswith("pcp_depth") for a in args)
+
+
+def test_pcp_input_depth_forced_on_an_aligned_recording_names_the_raw_depth(tmp_path):
+    with pytest.raises(PlaybackError, match="depth input for PCP: /camera/depth/image_rect_raw .*"
+                                            "/camera/depth/camera_info\n"):
+        make_plan(inspect_bag(write_bag(str(tmp_path / "rs.bag"), skip=ALIGNED_ONLY)), PlanOptions(pcp_input="depth"))
 
 
 def test_mission_layout_forced_on_a_bag_without_tf_names_tf(tmp_path):

@@ -178,7 +178,7 @@ def _step(tmp_path, answered=None, answering=(PCP, YOLO), timeout=5.0, **bag):
     logs, tally = Logs(), collections.Counter()
     player = StepPlayer(port, tracker, plan.decode(), Image, settle=0.0, state_settle=0.0, log=logs)
     with rosbag.Bag(path) as b:
-        items = ordered_items(bag_items(b, plan.play_topics), plan.triggers, 0.5, answered, tally)
+        items = ordered_items(bag_items(b, plan.play_topics), plan.triggers, 0.5, answered, tally, plan.consumers)
         frames = player.play(items, plan.consumers, plan.triggers, lambda t: plan.redirects.get(t, t))
     return frames, port, tracker, tally, logs
 
@@ -195,6 +195,19 @@ def test_a_step_pass_publishes_every_frame_after_its_inputs_and_counts_the_frame
     assert port.clock == sorted(port.clock) and port.clock[-1] == pytest.approx(10.2)
     assert tracker.frame_log.counts() == {PCP: dict(frames=3, detections=0, missed=0),
                                           YOLO: dict(frames=3, detections=0, missed=0)}
+
+
+def test_an_aligned_depth_frame_plays_before_the_colour_frame_of_its_stamp(tmp_path):
+    """PCP's frame is YOLO's depth: published first, YOLO meets its own frame's depth."""
+    frames, port, tracker, _, _ = _step(tmp_path, skip=("/camera/depth/image_rect_raw", "/camera/depth/camera_info"))
+    topics = [t for t, _ in port.published]
+    aligned = "/camera/aligned_depth_to_color/image_raw"
+    assert frames == 6
+    for k in range(3):
+        stamp = [t for t, m in port.published if m.header.stamp.to_sec() == pytest.approx(10 + 0.1 * k)
+                 and t in (aligned, "/camera/color/image_raw")]
+        assert stamp == [aligned, "/camera/color/image_raw"], topics
+    assert tracker.frame_log.counts()[PCP]["frames"] == 3 and tracker.frame_log.counts()[YOLO]["missed"] == 0
 
 
 def test_compressed_colour_is_published_raw_on_the_raw_topic(tmp_path):
@@ -249,11 +262,13 @@ def test_static_transforms_keep_the_latest_per_child_frame_sorted():
 
 # -- readiness, launches, rate mode ---------------------------------------------------------------
 def test_still_waiting_names_every_missing_connection():
-    waiting = still_waiting({"/c/img": (YOLO, 0), "/c/depth": (PCP, 1)}, {"/c/img": 0, "/c/info": 0, "/c/depth": 1},
+    waiting = still_waiting({"/c/img": (YOLO, 0), "/c/depth": (PCP, 1)},
+                            {"/c/img": (0, 1), "/c/info": (0, 1), "/c/depth": (1, 1), "/c/aligned": (1, 2)},
                             [("/pcp/detections", 1), ("/yolo/detections", 0)], dropped_heard=False)
-    assert waiting == ["yolo on /c/img", "a reader of /c/img", "a reader of /c/info",
+    assert waiting == ["yolo on /c/img", "2 readers of /c/aligned", "a reader of /c/img", "a reader of /c/info",
                        "the publisher of /yolo/detections", "pcp's /pcp/pcp/dropped"]
-    assert still_waiting({"/c/img": (YOLO, 1)}, {"/c/img": 1}, [("/yolo/detections", 1)], True) == []
+    assert still_waiting({"/c/img": (YOLO, 1)}, {"/c/img": (1, 1), "/c/aligned": (2, 2)}, [("/yolo/detections", 1)],
+                         True) == []
 
 
 def test_launch_commands_add_the_mapper_when_the_plan_maps(tmp_path):

@@ -121,6 +121,9 @@ struct MeasureConfig {
 
 struct Config {
   Order order = Order::kPaper;
+  // m: points farther from the camera are dropped with the NaNs, before the voxel grid (the
+  // D435i's depth is no data beyond ~10 m; saturated pixels read 65.535 m).
+  double range_max = 10.0;
   VoxelConfig voxel;
   RoiConfig roi;
   OutlierConfig outliers;

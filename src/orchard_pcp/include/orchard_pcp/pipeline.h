@@ -77,6 +77,9 @@ struct Result {
   std::vector<TreeCluster> clusters;
   // Cloud after each stage ("voxel", "roi", "outliers", "mls"), when asked for.
   std::map<std::string, Cloud::ConstPtr> stage_clouds;
+  // What the frame made the pipeline do that a user should know (points beyond range_max, a
+  // voxel grid too large to build): each one line.
+  std::vector<std::string> warnings;
 
   std::size_t accepted() const;
 };

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <limits>
 #include <vector>
 
 #include "orchard_pcp/config.h"
@@ -27,14 +28,21 @@ inline Eigen::Vector3f acrossAxis(const Eigen::Vector3f& up) {
 constexpr float kMaxCoordinate = 1.0e4f;
 // Finite and within kMaxCoordinate.
 bool validPoint(const Point& p);
-// Points with a non-finite (or beyond kMaxCoordinate) coordinate dropped; unorganized output.
-void removeNaN(const Cloud& in, Cloud& out);
+// Points with a non-finite (or beyond kMaxCoordinate) coordinate, or farther than range_max (m)
+// from the sensor, dropped; unorganized output. Returns how many were dropped for the range.
+std::size_t removeNaN(const Cloud& in, Cloud& out, float range_max = std::numeric_limits<float>::infinity());
 // Points inside the ROI.
 void cropRoi(const Cloud& in, const Roi& roi, Cloud& out);
-// Both in one pass (the fast order): finite and inside the ROI.
-void removeNaNAndCrop(const Cloud& in, const Roi& roi, Cloud& out);
+// Both in one pass (the fast order): finite, within range_max and inside the ROI. Returns how
+// many valid points were dropped for the range alone.
+std::size_t removeNaNAndCrop(const Cloud& in, const Roi& roi, Cloud& out,
+                             float range_max = std::numeric_limits<float>::infinity());
 
 // --- voxel grid (sec. 6) -------------------------------------------------------------------
+// Voxels of edge `leaf` the bounding box of `in` spans, as pcl::VoxelGrid counts them for its
+// int32 index (it passes a cloud through unreduced above kMaxVoxelCells).
+double voxelCells(const Cloud& in, double leaf);
+constexpr double kMaxVoxelCells = 2147483647.0;
 // pcl::VoxelGrid: centroid of the points of each voxel, voxels aligned to multiples of leaf.
 void voxelPcl(const Cloud::ConstPtr& in, double leaf, Cloud& out);
 // Same voxels (same float arithmetic as PCL), keys radix-sorted, centroids in the same order.

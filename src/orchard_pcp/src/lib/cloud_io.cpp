@@ -132,6 +132,10 @@ std::string resultToJson(const Result& r, const std::string& source, const JsonO
        << ", \"cpu_ms\": " << num(r.stages[i].cpu_ms, 3)
        << ", \"points\": " << r.stages[i].points << "}";
   os << "]," << (nl.empty() ? " " : nl);
+  os << in1 << "\"warnings\": [";
+  for (std::size_t i = 0; i < r.warnings.size(); ++i)
+    os << (i ? ", " : "") << "\"" << jsonEscape(r.warnings[i]) << "\"";
+  os << "]," << (nl.empty() ? " " : nl);
   os << in1 << "\"ground\": {\"found\": " << (r.ground_found ? "true" : "false")
      << ", \"plane\": [" << num(r.ground_plane[0], 6) << ", " << num(r.ground_plane[1], 6) << ", "
      << num(r.ground_plane[2], 6) << ", " << num(r.ground_plane[3], 6) << "], \"inliers\": " << r.ground_inliers

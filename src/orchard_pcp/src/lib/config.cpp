@@ -155,6 +155,10 @@ const std::vector<Entry>& table() {
                                    "stage order: paper = fig. 6 (NaN, voxel, ROI, ...); crop_first = NaN "
                                    "removal and ROI crop (grown by two voxel diagonals) in one pass, then the voxel "
                                    "grid and the exact crop: the same voxels"));
+    t.push_back(doubleEntry("range_max", REF(double, range_max), leftOpen(0.0, 1000.0),
+                            "m, points farther from the camera are dropped with the NaNs, before the voxel grid "
+                            "(sec. 6's NaN removal): no D435i depth is data beyond ~10 m, and saturated pixels "
+                            "(65.535 m) would overflow the voxel index"));
     t.push_back(boolEntry("voxel/enabled", REF(bool, voxel.enabled), "voxel-grid downsampling (sec. 6)"));
     t.push_back(doubleEntry("voxel/leaf_size", REF(double, voxel.leaf_size), closed(0.001, 0.5),
                             "m, voxel edge (sec. 6 gives no value)"));

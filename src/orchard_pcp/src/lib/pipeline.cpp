@@ -8,6 +8,7 @@
 #include <cmath>
 #include <ctime>
 #include <limits>
+#include <sstream>
 
 #include "cluster_analysis.h"
 #include "orchard_pcp/stages.h"
@@ -132,6 +133,7 @@ class StageLog {
   void save(const char* name, const Cloud::Ptr& cloud) {
     if (keep_clouds_) result_.stage_clouds[name] = Cloud::ConstPtr(new Cloud(*cloud));
   }
+  void warn(const std::string& line) { result_.warnings.push_back(line); }
 
  private:
   Result& result_;
@@ -151,13 +153,36 @@ void voxelize(const Cloud::Ptr& in, const VoxelConfig& voxel, Cloud& out) {
     stages::voxelGrid(*in, voxel.leaf_size, out);
 }
 
+void noteFar(std::size_t far, double range_max, StageLog& log) {
+  if (far == 0) return;
+  std::ostringstream s;
+  s << far << " points farther than range_max " << range_max << " m dropped (saturated or far depth)";
+  log.warn(s.str());
+}
+
+// false (and a warning) when the voxel grid over `cloud` would need more voxels than an int32
+// index holds: pcl::VoxelGrid then passes every point through, and MLS runs for minutes.
+bool voxelGridFits(const Cloud& cloud, double leaf, StageLog& log) {
+  const double cells = stages::voxelCells(cloud, leaf);
+  if (cells <= stages::kMaxVoxelCells) return true;
+  std::ostringstream s;
+  s << "frame not processed: a voxel grid of " << leaf << " m over its " << cloud.size()
+    << " points would need " << cells << " voxels, more than its index holds (lower range_max)";
+  log.warn(s.str());
+  return false;
+}
+
 // The paper's order: NaN removal, voxel grid, ROI crop.
 Cloud::Ptr cleanPaperOrder(const Config& c, const Roi& roi, const Cloud& input, StageLog& log) {
   Cloud::Ptr cur(new Cloud);
   {
     Timer t;
-    stages::removeNaN(input, *cur);
+    noteFar(stages::removeNaN(input, *cur, static_cast<float>(c.range_max)), c.range_max, log);
     log.time("nan", t, cur->size());
+  }
+  if (c.voxel.enabled && !voxelGridFits(*cur, c.voxel.leaf_size, log)) {
+    cur->clear();
+    return cur;
   }
   if (c.voxel.enabled) {
     Timer t;
@@ -184,8 +209,14 @@ Cloud::Ptr cleanCropFirst(const Config& c, const Roi& roi, const Cloud& input, S
   const float margin = c.voxel.enabled ? static_cast<float>(2.0 * std::sqrt(3.0) * c.voxel.leaf_size) + 1e-4f : 0.0f;
   {
     Timer t;
-    stages::removeNaNAndCrop(input, margin > 0.0f ? roi.grown(margin) : roi, *cur);
+    noteFar(stages::removeNaNAndCrop(input, margin > 0.0f ? roi.grown(margin) : roi, *cur,
+                                     static_cast<float>(c.range_max)),
+            c.range_max, log);
     log.time("nan_roi", t, cur->size());
+  }
+  if (c.voxel.enabled && !voxelGridFits(*cur, c.voxel.leaf_size, log)) {
+    cur->clear();
+    return cur;
   }
   if (c.voxel.enabled) {
     Timer t;

@@ -24,15 +24,23 @@ bool validPoint(const Point& p) {
   return std::fabs(p.x) <= kMaxCoordinate && std::fabs(p.y) <= kMaxCoordinate && std::fabs(p.z) <= kMaxCoordinate;
 }
 
-void removeNaN(const Cloud& in, Cloud& out) {
+std::size_t removeNaN(const Cloud& in, Cloud& out, float range_max) {
   out.clear();
   out.reserve(in.size());
-  for (const auto& p : in.points)
-    if (validPoint(p)) out.push_back(p);
+  const float r2 = range_max * range_max;
+  std::size_t far = 0;
+  for (const auto& p : in.points) {
+    if (!validPoint(p)) continue;
+    if (p.x * p.x + p.y * p.y + p.z * p.z <= r2)
+      out.push_back(p);
+    else
+      ++far;
+  }
   out.width = static_cast<std::uint32_t>(out.size());
   out.height = 1;
   out.is_dense = true;
   out.header = in.header;
+  return far;
 }
 
 void cropRoi(const Cloud& in, const Roi& roi, Cloud& out) {
@@ -46,7 +54,7 @@ void cropRoi(const Cloud& in, const Roi& roi, Cloud& out) {
   out.header = in.header;
 }
 
-void removeNaNAndCrop(const Cloud& in, const Roi& roi, Cloud& out) {
+std::size_t removeNaNAndCrop(const Cloud& in, const Roi& roi, Cloud& out, float range_max) {
   // A NaN coordinate fails every plane test (comparisons with NaN are false), so one test does both.
   out.clear();
   out.reserve(in.size() / 8);
@@ -62,21 +70,36 @@ void removeNaNAndCrop(const Cloud& in, const Roi& roi, Cloud& out) {
     for (const auto& p : in.points)
       if (roi.contains(p) && validPoint(p)) out.push_back(p);
   }
+  // The range gate on the kept points only: the ROI leaves few, and it bounds the depth already.
+  std::size_t far = 0;
+  if (range_max < std::numeric_limits<float>::infinity()) {
+    const float r2 = range_max * range_max;
+    const std::size_t before = out.size();
+    out.points.erase(std::remove_if(out.points.begin(), out.points.end(),
+                                    [r2](const Point& p) { return p.x * p.x + p.y * p.y + p.z * p.z > r2; }),
+                     out.points.end());
+    far = before - out.size();
+  }
   out.width = static_cast<std::uint32_t>(out.size());
   out.height = 1;
   out.is_dense = true;
   out.header = in.header;
+  return far;
+}
+
+double voxelCells(const Cloud& in, double leaf) {
+  if (in.empty()) return 0.0;
+  Eigen::Vector4f lo, hi;
+  pcl::getMinMax3D(in, lo, hi);
+  const float inv = 1.0f / static_cast<float>(leaf);
+  return (static_cast<double>((hi[0] - lo[0]) * inv) + 1) * (static_cast<double>((hi[1] - lo[1]) * inv) + 1) *
+         (static_cast<double>((hi[2] - lo[2]) * inv) + 1);
 }
 
 void voxelPcl(const Cloud::ConstPtr& in, double leaf, Cloud& out) {
   // PCL refuses (with a warning on stderr) when its voxel indices would overflow and returns the
-  // input: do the same without the warning (only corrupt or enormous clouds get here).
-  Eigen::Vector4f lo, hi;
-  pcl::getMinMax3D(*in, lo, hi);
-  const float inv = 1.0f / static_cast<float>(leaf);
-  const double cells = (static_cast<double>((hi[0] - lo[0]) * inv) + 1) * (static_cast<double>((hi[1] - lo[1]) * inv) + 1) *
-                       (static_cast<double>((hi[2] - lo[2]) * inv) + 1);
-  if (!in->empty() && !(cells <= static_cast<double>(std::numeric_limits<std::int32_t>::max()))) {
+  // input: do the same without the warning (the pipeline checks voxelCells before it gets here).
+  if (!in->empty() && !(voxelCells(*in, leaf) <= kMaxVoxelCells)) {
     out = *in;
     return;
   }

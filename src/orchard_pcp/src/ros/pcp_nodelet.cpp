@@ -243,6 +243,8 @@ void PcpNodelet::process(const Cloud& cloud, const std_msgs::Header& header, dou
     conversions::clustersToMsg(result, header, min_points, m);
     clusters_pub_.publish(m);
   }
+  for (const std::string& w : result.warnings)   // the frame's own warnings (range gate, voxel bound)
+    NODELET_WARN_THROTTLE(5.0, "[pcp::process] %s", w.c_str());
   NODELET_DEBUG_THROTTLE(5.0, "[pcp::process] %zu points, %zu trees, %.1f ms (%lu received, %lu processed, %lu dropped)",
                          cloud.size(), result.accepted(), 1000.0 * seconds,
                          static_cast<unsigned long>(received_.load()), static_cast<unsigned long>(processed_.load()),

@@ -186,6 +186,43 @@ TEST(Pipeline, EveryStageCanBeSwitchedOffAndEmptyInputIsFine) {
   }
 }
 
+TEST(Pipeline, SaturatedDepthIsDroppedBeforeTheVoxelGridWithAWarning) {
+  // A real D435i frame holds pixels at the 16-bit maximum (65.535 m): without the range gate the
+  // voxel grid over a 65 m extent overflowed and passed every point through to MLS.
+  const test::Scene s = twoTrees();
+  Cloud noisy = s.cloud;
+  for (int k = 0; k < 20000; ++k) {
+    const float u = static_cast<float>(k % 200) / 200.0f - 0.5f, v = static_cast<float>(k / 200) / 100.0f - 0.5f;
+    noisy.push_back(Point(65.535f * u, 65.535f * v, 65.535f));
+  }
+  for (const Config& c : {Config(), Config::fast()}) {
+    const Pipeline p{c};
+    const Result clean = p.process(s.cloud), saturated = p.process(noisy);
+    EXPECT_TRUE(clean.warnings.empty());
+    ASSERT_EQ(accepted(saturated).size(), accepted(clean).size());
+    for (std::size_t i = 0; i < accepted(clean).size(); ++i)
+      EXPECT_FLOAT_EQ(accepted(saturated)[i]->height, accepted(clean)[i]->height);
+    if (c.order == Order::kPaper) {   // crop_first's ROI drops them first: nothing to say
+      ASSERT_EQ(saturated.warnings.size(), 1u);
+      EXPECT_NE(saturated.warnings[0].find("20000 points farther than range_max 10 m"), std::string::npos)
+          << saturated.warnings[0];
+    }
+  }
+}
+
+TEST(Pipeline, AVoxelGridTooLargeForItsIndexIsRefusedWithAWarning) {
+  Config c;
+  c.range_max = 1000.0;
+  test::Scene s = twoTrees();
+  Cloud wide = s.cloud;
+  wide.push_back(Point(-500.0f, -400.0f, 600.0f));   // within range_max, 1000 m apart
+  wide.push_back(Point(500.0f, 400.0f, 10.0f));
+  const Result r = Pipeline{c}.process(wide);
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_EQ(r.warnings[0].find("frame not processed: a voxel grid of 0.02 m"), 0u) << r.warnings[0];
+  EXPECT_TRUE(r.clusters.empty());
+}
+
 TEST(Pipeline, KeepsStageCloudsOnRequest) {
   const test::Scene s = twoTrees();
   const Result r = Pipeline(Config()).process(s.cloud, FrameInfo(), true);

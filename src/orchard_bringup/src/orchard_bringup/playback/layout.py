@@ -24,7 +24,7 @@ from .errors import PlaybackError
 
 LAYOUTS = ("auto", "mission", "realsense")
 TRISTATE = ("auto", "true", "false")
-PCP_INPUTS = ("auto", "cloud", "depth")
+PCP_INPUTS = ("auto", "cloud", "depth", "aligned")
 
 IMAGE = "sensor_msgs/Image"
 COMPRESSED = "sensor_msgs/CompressedImage"
@@ -63,7 +63,7 @@ class PlanOptions:
     camera: str = "camera"        # realsense-ros namespace
     topics: TopicOverrides = field(default_factory=TopicOverrides)
     use_tf: str = "auto"          # auto | true | false
-    pcp_input: str = "auto"       # auto | cloud | depth
+    pcp_input: str = "auto"       # auto | cloud | depth | aligned
     mapping: str = "auto"         # auto | true | false
     map_frame: str = "map"
     camera_frame: str = "camera_link"
@@ -95,7 +95,7 @@ class PlaybackPlan:
     color: Stream
     color_info: Optional[str]
     aligned_depth: Optional[Stream]
-    pcp_input: str                    # cloud | depth
+    pcp_input: str                    # cloud | depth | aligned (the depth aligned to colour)
     pcp_stream: Stream                # the cloud, or the depth image
     depth_info: Optional[str]
     use_tf: bool
@@ -175,7 +175,9 @@ def _yolo_inputs(info, names, std, missing, warnings):
 
 
 def _choose_pcp_input(inputs, info, options, names, std, missing):
-    """Sets inputs.pcp_stream / pcp_input: the cloud when allowed and there, else depth + its info."""
+    """Sets inputs.pcp_stream / pcp_input: the cloud when allowed and there, else the depth image +
+    its info, else the depth aligned to colour + the colour camera_info (what most realsense-ros
+    recordings hold)."""
     if options.pcp_input in ("auto", "cloud") and inputs.has_cloud:
         inputs.pcp_stream, inputs.pcp_input = Stream(names["points"], std["points"], False), "cloud"
         return
@@ -183,13 +185,19 @@ def _choose_pcp_input(inputs, info, options, names, std, missing):
         missing.append("point cloud for PCP (pcp_input cloud): %s" % names["points"])
         return
     depth = _image_stream(info, names["depth"], "/compressedDepth", None, "", std["depth"])
-    if depth is not None and inputs.depth_info is not None:
+    if options.pcp_input in ("auto", "depth") and depth is not None and inputs.depth_info is not None:
         inputs.pcp_stream, inputs.pcp_input = depth, "depth"
+        return
+    if options.pcp_input in ("auto", "aligned") and inputs.aligned is not None and inputs.color_info is not None:
+        inputs.pcp_stream, inputs.pcp_input = inputs.aligned, "aligned"
         return
     need = [] if depth is not None else ["%s (or %s/compressedDepth)" % (names["depth"], names["depth"])]
     need += [] if inputs.depth_info is not None else [names["depth_info"]]
-    alt = "" if options.pcp_input == "depth" else " or a point cloud %s" % names["points"]
-    missing.append("depth input for PCP: %s%s" % (" + ".join(need), alt))
+    aligned_need = ([] if inputs.aligned is not None else [names["aligned_depth"]]) + \
+        ([] if inputs.color_info is not None else [names["color_info"]])
+    ways = {"depth": [" + ".join(need)], "aligned": [" + ".join(aligned_need)],
+            "auto": [" + ".join(need), " + ".join(aligned_need), "a point cloud %s" % names["points"]]}
+    missing.append("depth input for PCP: %s" % " or ".join(ways[options.pcp_input]))
 
 
 def _find_inputs(info, options, names, std, missing, warnings):
@@ -236,10 +244,12 @@ def _perception_topics(inputs, mapping):
         consumers[inputs.color_info] = {YOLO}
     if inputs.aligned:
         play.append(inputs.aligned.bag_topic)
-        consumers[inputs.aligned.bag_topic] = {YOLO}
+        consumers.setdefault(inputs.aligned.bag_topic, set()).add(YOLO)
     if inputs.pcp_input == "depth":
         play.append(inputs.depth_info)
         consumers[inputs.depth_info] = {PCP}
+    if inputs.pcp_input == "aligned":   # PCP reads the colour camera's intrinsics too
+        consumers[inputs.color_info].add(PCP)
     return play, consumers
 
 

@@ -1,6 +1,6 @@
 """The roslaunch command lines that start perception (and the mapper) for a PlaybackPlan.
 
-The bag decides some of perception.launch's arguments (pcp_input cloud or depth, whether the
+The bag decides some of perception.launch's arguments (pcp_input cloud, depth or aligned, whether the
 mapper runs), so nodes/playback starts these launch files itself, after the inspection: a bag that
 cannot be played starts nothing. Only arguments that a launch file declares are passed (roslaunch
 refuses undeclared ones), so perception.launch can grow (output, source) without a change here.
@@ -30,8 +30,9 @@ def perception_args(plan, cfg, declared, yolo_model="", yolo_weights=""):
         wanted["yolo_model"] = yolo_model
     if yolo_weights:
         wanted["yolo_weights"] = yolo_weights
-    if plan.pcp_input == "depth" and plan.pcp_stream.raw_topic != "/%s/depth/image_rect_raw" % wanted["camera"]:
-        wanted["depth"] = plan.pcp_stream.raw_topic
+    standard = {"depth": "/%s/depth/image_rect_raw", "aligned": "/%s/aligned_depth_to_color/image_raw"}
+    if plan.pcp_input in standard and plan.pcp_stream.raw_topic != standard[plan.pcp_input] % wanted["camera"]:
+        wanted["pcp_depth"] = plan.pcp_stream.raw_topic
     args = ["%s:=%s" % (k, v) for k, v in sorted(wanted.items()) if k in declared]
     return args, sorted(k for k in wanted if k not in declared)
 

@@ -11,13 +11,15 @@ def still_waiting(frame_topics, played, answer_topics, dropped_heard):
     """Human-readable list of what is not connected yet ([] when ready).
 
     frame_topics: {published topic: (detector, reader count)} of the frame topics;
-    played: {published topic: reader count} of the played topics;
+    played: {published topic: (reader count, readers needed)} of the played topics (needed: the
+    detectors that consume it; a topic two detectors read is ready once both are connected);
     answer_topics: [(topic, publisher count)] of the subscribed answers;
     dropped_heard: whether PCP's /pcp/pcp/dropped arrived.
     """
     waiting = ["%s on %s" % (detector, topic) for topic, (detector, readers) in sorted(frame_topics.items())
                if readers == 0]
-    waiting += ["a reader of %s" % topic for topic, readers in sorted(played.items()) if readers == 0]
+    waiting += ["%s of %s" % ("a reader" if needed <= 1 else "%d readers" % needed, topic)
+                for topic, (readers, needed) in sorted(played.items()) if readers < max(needed, 1)]
     waiting += ["the publisher of %s" % topic for topic, publishers in answer_topics if publishers == 0]
     if not dropped_heard:
         waiting.append("pcp's /pcp/pcp/dropped")

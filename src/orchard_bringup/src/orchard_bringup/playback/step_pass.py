@@ -30,10 +30,19 @@ def stamp_of(item):
     return header.stamp.to_sec() if header is not None else t
 
 
-def ordered_items(items, triggers, reorder_window, answered=None, tally=None):
+def ordered_items(items, triggers, reorder_window, answered=None, tally=None, consumers=None):
     """``items`` in stepping.frame_order; with ``answered`` ({detector: stamps ns}) only the frames
-    each detector's live run answered (stepping.answered_only, counted in ``tally``)."""
-    items = frame_order(items, stamp_of=stamp_of, is_trigger=lambda it: it[0] in triggers,
+    each detector's live run answered (stepping.answered_only, counted in ``tally``). consumers
+    ({topic: detectors}): a frame that is also another detector's input (the aligned depth: PCP's
+    frame, YOLO's depth) plays before that detector's frame of the same stamp."""
+    consumers = consumers or {}
+
+    def rank(item):
+        detector = triggers.get(item[0])
+        if detector is None:
+            return 0
+        return 1 if consumers.get(item[0], set()) - {detector} else 2
+    items = frame_order(items, stamp_of=stamp_of, is_trigger=rank,
                         bag_time_of=lambda it: it[2], window=reorder_window)
     if answered is not None:
         items = answered_only(items, triggers, answered, topic_of=lambda it: it[0],

@@ -60,14 +60,14 @@ def frame_order(items, stamp_of, is_trigger, bag_time_of, window=0.5):
     A recorder writes a frame's messages in arrival order: realsense-ros bags often hold the
     colour image before its camera_info or aligned depth. Sorted by header stamp, with the
     frame (trigger) messages after the other messages of the same stamp, every detector has its
-    inputs when the frame comes. ``window`` (s of bag time) bounds how far a message may move, so
+    inputs when the frame comes (is_trigger may rank: 0 inputs, then 1, 2, ... in that order). ``window`` (s of bag time) bounds how far a message may move, so
     the bag is never loaded whole.
     """
     import heapq
     heap, seq = [], 0
     for item in items:
         t = bag_time_of(item)
-        heapq.heappush(heap, (stamp_of(item), 1 if is_trigger(item) else 0, seq, item))
+        heapq.heappush(heap, (stamp_of(item), int(is_trigger(item)), seq, item))
         seq += 1
         while heap and bag_time_of(heap[0][3]) < t - window:
             yield heapq.heappop(heap)[3]

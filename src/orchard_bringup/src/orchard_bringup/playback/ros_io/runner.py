@@ -73,11 +73,12 @@ class Runner:
         need = {self.port.out_topic(t): d for t, d in self.plan.triggers.items()}
         if self.plan.mapping:
             need[self.cfg.mapping_points] = MAPPER
+        consumers = {self.port.out_topic(t): len(set(d) - {MAPPER}) for t, d in self.plan.consumers.items()}
         deadline = time.time() + self.cfg.startup_timeout
         while not rospy.is_shutdown():
             # every played topic has a reader (camera_info, aligned depth...) and we hear the answers
             waiting = still_waiting({t: (d, self.port.readers(t)) for t, d in need.items()},
-                                    {t: p.get_num_connections() for t, p in self.port.pubs.items()},
+                                    {t: (p.get_num_connections(), consumers.get(t, 1)) for t, p in self.port.pubs.items()},
                                     [(s.name, s.get_num_connections()) for s in self.answer_subs],
                                     self.tracker.pcp_dropped is not None)
             if not waiting:
@@ -101,7 +102,7 @@ class Runner:
             log("info", "frames answered: %s" % ", ".join(
                 "%s gets the %d frames its live run answered" % (d, len(s)) for d, s in sorted(answered.items())))
         items = ordered_items(bag_items(bag, self.plan.play_topics), self.plan.triggers, self.cfg.reorder_window,
-                              answered, self.frames_tally)
+                              answered, self.frames_tally, self.plan.consumers)
         frames = self.player.play(items, self.plan.consumers, self.plan.triggers, self.port.out_topic)
         if answered is not None:
             log("info", "frames answered: %s" % frames_summary(self.frames_tally))
