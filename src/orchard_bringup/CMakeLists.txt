@@ -5,7 +5,7 @@ find_package(catkin REQUIRED COMPONENTS orchard_msgs orchard_plumbing rospy)
 catkin_python_setup()
 catkin_package(CATKIN_DEPENDS orchard_msgs orchard_plumbing rospy)
 
-catkin_install_python(PROGRAMS nodes/launch_status nodes/make_report nodes/mission nodes/playback
+catkin_install_python(PROGRAMS nodes/bag_to_frames nodes/frames_to_bag nodes/launch_status nodes/make_report nodes/mission nodes/playback
   nodes/scout_and_map nodes/tree_fusion test/integration/check_localisation
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
