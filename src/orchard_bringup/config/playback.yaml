@@ -16,6 +16,10 @@ use_tf: auto                 # (str) auto | true | false: auto = use the bag's t
 camera_pitch: 0.0            # (float, deg, [-90, 90]) fixed camera pitch without tf, + = looking down (the
                              #   paper held the D435i horizontal between the rows, sec. 5)
 camera_height: 1.2           # (float, m, [0, 100]) fixed camera height above the ground without tf
+gravity: auto                # (str) auto | imu | pitch: without tf, the camera's pitch and roll from the bag's D435i
+                             #   accelerometer (.../accel/sample, its first 2 s; auto: when it has one that reads
+                             #   gravity, else camera_pitch; imu: refuse a bag without one), so heights are along
+                             #   gravity however the camera was held (beyond the paper's horizontal camera, sec. 5)
 pcp_input: auto              # (str) auto | cloud | depth | aligned: auto = the point cloud when the bag has one,
                              #   else the depth image + camera_info (orchard_pcp input:=depth), else the depth
                              #   aligned to colour + the colour camera_info (realsense-ros aligned-depth recordings)

@@ -12,6 +12,7 @@
   <arg name="use_tf" default="auto" doc="auto | true | false: false = fixed camera_pitch / camera_height"/>
   <arg name="camera_pitch" default="0.0" doc="deg, + = down: the camera pose without tf"/>
   <arg name="camera_height" default="1.2" doc="m above the ground: the camera pose without tf"/>
+  <arg name="gravity" default="auto" doc="auto | imu | pitch: without tf, the camera's pitch and roll from the bag's accelerometer (auto: when it has one), else camera_pitch"/>
   <arg name="pcp_input" default="auto" doc="auto | cloud | depth | aligned"/>
   <arg name="step" default="true" doc="true: deterministic stepping; false: rosbag play -r rate"/>
   <arg name="frames" default="all" doc="all | answered: only the frames the live run answered (a mission bag's recorded detections)"/>
@@ -38,6 +39,7 @@
     <param name="camera" value="$(arg camera)"/>
     <param name="use_tf" value="$(arg use_tf)"/>
     <param name="camera_pitch" value="$(arg camera_pitch)" type="double"/>
+    <param name="gravity" value="$(arg gravity)" type="str"/>
     <param name="camera_height" value="$(arg camera_height)" type="double"/>
     <param name="pcp_input" value="$(arg pcp_input)"/>
     <param name="step" value="$(arg step)"/>

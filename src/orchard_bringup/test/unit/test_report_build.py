@@ -180,6 +180,25 @@ def test_bag_playback_without_mission_or_truth(tmp_path):
     assert report["examples"][0]["exists"] is False  # the frame file was not written
 
 
+def test_a_bag_without_tf_says_its_positions_are_camera_relative(tmp_path):
+    from orchard_bringup.report.tables import trees_table
+    p = fx.perception()
+    p["source"] = "bag"
+    tree = next(t for t in p["trees"] if t.get("height"))
+    tree["height"].pop("pcp", None)          # PCP measured nothing there: the fused height is YOLO's
+    fx.write_json(str(tmp_path / "perception.json"), p)
+    fixed = {"pitch_deg": 4.0, "roll_deg": -1.0, "height_m": 1.2, "source": "gravity from /camera/accel/sample"}
+    fx.write_json(str(tmp_path / "playback.json"), {"source": "bag", "fixed_camera": fixed})
+    report = write_report(str(tmp_path))
+    assert report["camera_pose"] == {"source": "fixed camera", "fixed_camera": fixed}
+    notes = " ".join(trees_table(report).notes)
+    assert "positions are relative to a fixed camera 1.20 m above the ground (gravity from /camera/accel/sample)" in notes
+    if (tree["height"].get("fused") or {}).get("mean") is not None:
+        assert "Fused heights of trees %s are YOLO's alone" % tree["id"] in notes
+    with open(tmp_path / "report.md") as f:
+        assert "relative to a fixed camera" in f.read()
+
+
 def test_no_input_at_all(tmp_path):
     report = write_report(str(tmp_path))
     assert all(d == {"ran": False, "reason": d["reason"]} for d in report["detection"].values())

@@ -16,6 +16,9 @@ TF_TOPIC = "/tf"
 TF_STATIC_TOPIC = "/tf_static"
 # tf messages read to learn the frame tree: enough for every publisher to have spoken once.
 TF_SAMPLE = 200
+# Accelerometer samples read for gravity (imu_gravity.py): the first 2 s at the D435i's 200 Hz.
+ACCEL_SAMPLE = 400
+IMU_TYPE = "sensor_msgs/Imu"
 
 
 @dataclass
@@ -34,6 +37,8 @@ class BagInfo:
     tf_edges: Set[Tuple[str, str]] = field(default_factory=set)      # (parent, child) on /tf
     static_edges: Set[Tuple[str, str]] = field(default_factory=set)  # (parent, child) on /tf_static
     frame_ids: Dict[str, str] = field(default_factory=dict)        # header.frame_id of each topic's first message
+    # the first ACCEL_SAMPLE linear accelerations of each .../accel/sample Imu topic, (x, y, z) m/s^2
+    accel: Dict[str, list] = field(default_factory=dict)
     verified: bool = False        # every message was read back
 
     @property
@@ -124,6 +129,7 @@ def inspect_bag(path, verify=True):
         try:
             _read_tf(bag, result)
             _read_frame_ids(bag, result)
+            _read_accel(bag, result)
             if verify:
                 n = 0
                 for _ in bag.read_messages(raw=True):
@@ -149,6 +155,18 @@ def _read_tf(bag, result):
             for t in getattr(msg, "transforms", []):
                 edges.add((t.header.frame_id.lstrip("/"), t.child_frame_id.lstrip("/")))
             if k + 1 >= TF_SAMPLE:
+                break
+
+
+def _read_accel(bag, result):
+    for topic, t in result.topics.items():
+        if t.msg_type != IMU_TYPE or not topic.endswith("accel/sample"):
+            continue
+        samples = result.accel.setdefault(topic, [])
+        for _, msg, _ in bag.read_messages(topics=[topic]):
+            a = msg.linear_acceleration
+            samples.append((a.x, a.y, a.z))
+            if len(samples) >= ACCEL_SAMPLE:
                 break
 
 

@@ -24,6 +24,7 @@ def parser():
     p.add_argument("--use-tf", dest="use_tf", choices=("auto", "true", "false"))
     p.add_argument("--camera-pitch", dest="camera_pitch", type=float, help="deg, + = down (no tf)")
     p.add_argument("--camera-height", dest="camera_height", type=float, help="m (no tf)")
+    p.add_argument("--gravity", choices=("auto", "imu", "pitch"), help="no tf: pitch and roll from the accelerometer")
     p.add_argument("--pcp-input", dest="pcp_input", choices=("auto", "cloud", "depth", "aligned"))
     p.add_argument("--mapping", choices=("auto", "true", "false"))
     p.add_argument("--step", choices=("true", "false"), help="true: deterministic stepping; false: rosbag play")

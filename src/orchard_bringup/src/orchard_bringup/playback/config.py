@@ -8,6 +8,7 @@ from .layout import PlanOptions, TopicOverrides
 
 SEASONS = ("leafy", "leafless")   # orchard_pcp has a config/pcp_SEASON.yaml for each
 FRAMES = ("all", "answered")       # every frame | only those the live run answered (step mode)
+GRAVITY = ("auto", "imu", "pitch")  # the fixed camera's attitude: the accelerometer's when the bag has one | camera_pitch
 
 
 @dataclass
@@ -20,6 +21,7 @@ class PlaybackConfig:
     use_tf: str = "auto"
     camera_pitch: float = 0.0       # deg, + = looking down; only without tf
     camera_height: float = 1.2      # m above the map origin; only without tf
+    gravity: str = "auto"           # auto | imu | pitch: the fixed camera's pitch and roll from the accelerometer
     pcp_input: str = "auto"
     mapping: str = "auto"
     step: bool = True
@@ -65,7 +67,8 @@ class PlaybackConfig:
                 elif isinstance(default, float):
                     v = float(v)
                 else:
-                    v = str(v).lower() if k in ("layout", "use_tf", "pcp_input", "mapping", "season", "frames") else str(v)
+                    v = str(v).lower() if k in ("layout", "use_tf", "pcp_input", "mapping", "season", "frames",
+                                                      "gravity") else str(v)
             except (TypeError, ValueError):
                 raise PlaybackError("parameter %s is %r: expected a %s" % (k, v, type(default).__name__))
             setattr(cfg, k, v)
@@ -87,6 +90,8 @@ class PlaybackConfig:
                 raise PlaybackError("parameter %s = %s is outside [%s, %s]" % (name, value, lo, hi))
         if self.season not in SEASONS:
             raise PlaybackError("parameter season is %r: expected one of %s" % (self.season, ", ".join(SEASONS)))
+        if self.gravity not in GRAVITY:
+            raise PlaybackError("parameter gravity is %r: expected one of %s" % (self.gravity, ", ".join(GRAVITY)))
         if self.frames not in FRAMES:
             raise PlaybackError("parameter frames is %r: expected one of %s" % (self.frames, ", ".join(FRAMES)))
         if self.frames == "answered" and not self.step:

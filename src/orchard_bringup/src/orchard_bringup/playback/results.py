@@ -2,6 +2,7 @@
 the report, with the node's exit status (ROS-free; the save is a callable of the ROS side)."""
 import os
 
+from .camera_pose import camera_attitude
 from .cli import EXIT_FAILED
 from .frame_log import clear_stale_results, write_json_atomic
 
@@ -17,7 +18,11 @@ def frames_summary(tally):
 
 def playback_document(cfg, info, plan, frames, wall, frame_log, tally):
     """playback.json: the bag, the plan, the configuration and every detector answer."""
-    return dict(source="bag", bag=info.summary(), plan=plan.summary(), config=cfg.to_dict(),
+    attitude = None
+    if plan.fixed_camera:   # the pose the detections were placed with (camera_pose.camera_attitude)
+        pitch, roll, how = camera_attitude(info, cfg.gravity, cfg.camera_pitch)
+        attitude = dict(pitch_deg=pitch, roll_deg=roll, height_m=cfg.camera_height, source=how)
+    return dict(source="bag", bag=info.summary(), plan=plan.summary(), config=cfg.to_dict(), fixed_camera=attitude,
                 mode="step" if cfg.step else "rate", frames_stepped=frames, frames=cfg.frames,
                 frames_left_out=frames_summary(tally), wall_time_s=wall, counts=frame_log.counts(),
                 missed=frame_log.missed, deterministic=cfg.step and not frame_log.missed,

@@ -322,6 +322,17 @@ def build_examples(perception):
     return [dict(e) for e in ((perception or {}).get("examples") or []) if isinstance(e, dict)]
 
 
+def build_camera_pose(playback, mission):
+    """How the detections were placed in the map: the mission's or a bag's tf, or a fixed camera
+    (a bag without tf: positions relative to the camera, playback.json's fixed_camera)."""
+    fixed = (playback or {}).get("fixed_camera")
+    if fixed:
+        return {"source": "fixed camera", "fixed_camera": fixed}
+    if playback is not None:
+        return {"source": "the bag's tf"}
+    return {"source": "the mission's tf" if mission else None}
+
+
 def build_report(inputs, now=None):
     """report.json's dict (without the "plots" and "files" keys, which the writer adds)."""
     mission, localisation, perception = inputs.get("mission"), inputs.get("localisation"), inputs.get("perception")
@@ -342,6 +353,7 @@ def build_report(inputs, now=None):
         "height": build_height(perception, trees, detection),
         "dendrometry": {q: build_height(perception, trees, detection, q) for q in ("trunk_diameter", "crown_width")},
         "perception": build_perception_extras(perception),
+        "camera_pose": build_camera_pose(inputs.get("playback"), mission),
         "trees": trees,
         "examples": build_examples(perception),
         "paper": paper.reference(),

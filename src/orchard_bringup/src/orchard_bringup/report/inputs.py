@@ -65,6 +65,10 @@ def load_inputs(output_dir):
             if not isinstance(method, dict):
                 raise ReportInputError("%s: methods.%s must be an object, found %s"
                                        % (p, name, type(method).__name__))
+    playback = os.path.join(output_dir, "playback.json")   # a played bag: how its camera was placed
+    found["playback"] = _load_json(playback) if os.path.exists(playback) else None
+    if found["playback"] is not None:
+        _expect(found["playback"], playback, "fixed_camera", dict, "an object")
     found["trees_csv"] = load_trees_csv(os.path.join(output_dir, "trees.csv"))
     found["missing"] = missing
     return found

@@ -202,7 +202,24 @@ def trees_table(report):
             cells.append(DASH if not e or e.get("mean") is None else "%.2f, %d" % (e["mean"], e.get("n") or 0))
         cells.append(num(t.get("position_error_m"), "%.3f"))
         rows.append(cells)
-    return Table("Per-tree estimates", header, rows)
+    return Table("Per-tree estimates", header, rows, trees_notes(report, trees))
+
+
+def trees_notes(report, trees):
+    """What a reader must know to read the per-tree figures right."""
+    notes = []
+    fixed = (report.get("camera_pose") or {}).get("fixed_camera")
+    if fixed:
+        notes.append("The bag has no tf to the map: positions are relative to a fixed camera %s m above the ground "
+                     "(%s), not map positions; frames taken at different places land in one camera-relative "
+                     "place, so two trees seen from two places may be counted as one." % (
+                         num(fixed.get("height_m")), fixed.get("source") or DASH))
+    yolo_only = [str(t.get("id")) for t in trees if t.get("estimated")
+                 and ((t.get("height") or {}).get("fused") or {}).get("mean") is not None
+                 and ((t.get("height") or {}).get("pcp") or {}).get("mean") is None]
+    if yolo_only:
+        notes.append("Fused heights of trees %s are YOLO's alone: PCP measured no height there." % ", ".join(yolo_only))
+    return notes
 
 
 def all_tables(report):

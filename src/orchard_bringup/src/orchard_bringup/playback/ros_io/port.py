@@ -9,7 +9,7 @@ from std_msgs.msg import UInt64
 from tf2_msgs.msg import TFMessage
 
 from ..bag_inspection import TF_STATIC_TOPIC
-from ..camera_pose import fixed_transforms
+from ..camera_pose import camera_attitude, fixed_transforms
 from ..frame_log import detection_records
 from ..layout import LATCHED_TOPICS, PCP, YOLO
 from ..static_tf import StaticTransforms
@@ -70,8 +70,10 @@ class RosPort:
         if not self.plan.fixed_camera:
             return
         frames = [info.frame_ids.get(s.bag_topic, "") for s in (self.plan.color, self.plan.pcp_stream)]
+        pitch, roll, how = camera_attitude(info, self.cfg.gravity, self.cfg.camera_pitch)
+        log("info", "fixed camera attitude: %s" % how)
         out = [_transform_msg(parent, child, tr, q, info.start) for parent, child, tr, q in fixed_transforms(
-            info, frames, self.cfg.camera_pitch, self.cfg.camera_height, self.cfg.map_frame, self.cfg.camera_frame)]
+            info, frames, pitch, self.cfg.camera_height, self.cfg.map_frame, self.cfg.camera_frame, roll)]
         log("info", "no tf to %s: fixed %s" % (self.cfg.map_frame, ", ".join(
             "%s -> %s" % (m.header.frame_id, m.child_frame_id) for m in out)))
         self.publish_static(out)
