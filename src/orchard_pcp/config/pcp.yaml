@@ -74,5 +74,8 @@ measure:
   trunk_band: 0.10            # (double, m, (0, 1]) thickness of the measured slice
   trunk_gap: 0.03             # (double, m, (0, 1]) a horizontal gap this wide separates the stem from vegetation in the slice
   trunk_min_points: 5         # (int, -, [1, 1e6]) points needed in the slice
+  trunk_bands: 7              # (int, -, [1, 50]) slices half a trunk_band apart from trunk_height up the stem; the lowest that agrees
+                              #   with their median is measured (ground vegetation widens the low ones, scaffolds the high ones)
+  trunk_agreement: 0.10       # (double, -, (0, 1]) relative: a slice this close to the slices' median diameter is the stem
   crown: true                 # (bool) estimate the crown width (twice the widest reach from the stem, across the view) - beyond the paper
   stem_depth: 0.30            # (double, m, (0, 2]) the bottom of the cluster that locates the stem

@@ -115,6 +115,8 @@ struct MeasureConfig {
   double trunk_band = 0.10;        // m, slice thickness
   double trunk_gap = 0.03;         // m, a gap this wide splits the slice (vegetation)
   int trunk_min_points = 5;
+  int trunk_bands = 7;             // bands half a trunk_band apart, from trunk_height up the stem
+  double trunk_agreement = 0.10;   // relative: a band this close to the bands' median is the stem
   bool crown = true;
   double stem_depth = 0.30;        // m of the cluster's bottom that locate the stem
 };

@@ -74,6 +74,9 @@ struct Result {
   Eigen::Vector3f up = Eigen::Vector3f(0.0f, -1.0f, 0.0f);  // height axis used
   Cloud::Ptr objects;                      // points after ground removal (clusters index it)
   Cloud::Ptr ground;                       // the removed ground points
+  // The frame's finite points before the voxel grid (in the grown ROI for crop_first): the trunk
+  // is measured on them, at the camera's full resolution.
+  Cloud::ConstPtr raw;
   std::vector<TreeCluster> clusters;
   // Cloud after each stage ("voxel", "roi", "outliers", "mls"), when asked for.
   std::map<std::string, Cloud::ConstPtr> stage_clouds;

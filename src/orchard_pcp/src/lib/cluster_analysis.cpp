@@ -119,9 +119,9 @@ GroundLevel groundUnderStem(const HeightConfig& height, const Result& res, const
   return ground;
 }
 
-// Width of the group of sorted values `s` (split where two neighbours are more than `gap`
-// apart) nearest `stem_a` (ties: the larger group); NaN when it has fewer than min_points.
-double nearestGroupWidth(const std::vector<float>& s, float stem_a, double gap, int min_points) {
+// [first, last) of the group of sorted values `s` (split where two neighbours are more than
+// `gap` apart) nearest `stem_a` (ties: the larger group).
+std::pair<std::size_t, std::size_t> nearestGroup(const std::vector<float>& s, float stem_a, double gap) {
   std::size_t best_a = 0, best_b = 0;
   float best_d = std::numeric_limits<float>::max();
   for (std::size_t a = 0; a < s.size();) {
@@ -135,25 +135,193 @@ double nearestGroupWidth(const std::vector<float>& s, float stem_a, double gap, 
     }
     a = b;
   }
-  if (static_cast<int>(best_b - best_a) >= min_points) return s[best_b - 1] - s[best_a];
+  return {best_a, best_b};
+}
+
+// Width of nearestGroup; NaN when it has fewer than min_points.
+double nearestGroupWidth(const std::vector<float>& s, float stem_a, double gap, int min_points) {
+  const auto g = nearestGroup(s, stem_a, gap);
+  if (static_cast<int>(g.second - g.first) >= min_points) return s[g.second - 1] - s[g.first];
   return kNaN;
 }
 
-// Trunk diameter: width across the view of the slice at trunk_height above the ground, the
-// group of points (split at gaps) nearest the stem; NaN when the slice has too few points.
-double trunkDiameter(const MeasureConfig& measure, const Cloud& objects, const std::vector<int>& indices,
-                     const Eigen::Vector3f& u, const Eigen::Vector3f& across, float stem_a, double ground) {
-  std::vector<float> s;
-  const double z0 = ground + measure.trunk_height - 0.5 * measure.trunk_band;
-  const double z1 = z0 + measure.trunk_band;
-  for (int i : indices) {
-    const Eigen::Vector3f p = objects[i].getVector3fMap();
+// A point's position in the slice: across the view (a) and along the horizontal view (b).
+struct SlicePoint {
+  float a, b;
+  bool operator<(const SlicePoint& o) const { return a < o.a; }
+};
+
+std::vector<float> acrossOf(const std::vector<SlicePoint>& s) {
+  std::vector<float> a(s.size());
+  for (std::size_t i = 0; i < s.size(); ++i) a[i] = s[i].a;
+  return a;
+}
+
+// The trunk slice's frame: height axis u, across, the horizontal view axis, and the band.
+struct TrunkSlice {
+  Eigen::Vector3f u, across, view;
+  double z0, z1;
+  bool take(const Eigen::Vector3f& p, SlicePoint& out) const {
     const float h = p.dot(u);
-    if (h >= z0 && h <= z1) s.push_back(p.dot(across));
+    if (!(h >= z0 && h <= z1)) return false;
+    out = {p.dot(across), p.dot(view)};
+    return true;
   }
+};
+
+// Median of the gaps between successive distinct sorted bearings: the angle of one pixel column.
+double pixelPitch(const std::vector<double>& bearings) {
+  std::vector<double> gaps;
+  for (std::size_t i = 1; i < bearings.size(); ++i)
+    if (bearings[i] - bearings[i - 1] > 1e-6) gaps.push_back(bearings[i] - bearings[i - 1]);
+  if (gaps.size() < 3) return 0.0;
+  std::nth_element(gaps.begin(), gaps.begin() + gaps.size() / 2, gaps.end());
+  return gaps[gaps.size() / 2];
+}
+
+// First and last bearing of the pixel columns (sorted bearings within half a pitch of each
+// other) holding at least a quarter of the median column's points: a column of the silhouette has a
+// point in most rows of the band (edge dropouts leave it fewer), one beyond it only the few
+// flying pixels whose depth fell in.
+std::pair<double, double> supportedSpan(const std::vector<double>& bearings, double pitch) {
+  std::vector<std::pair<double, int>> columns;   // (mean bearing, points)
+  for (std::size_t i = 0; i < bearings.size();) {
+    std::size_t j = i + 1;
+    double sum = bearings[i];
+    while (j < bearings.size() && bearings[j] - bearings[j - 1] <= 0.5 * pitch) sum += bearings[j++];
+    columns.push_back({sum / static_cast<double>(j - i), static_cast<int>(j - i)});
+    i = j;
+  }
+  std::vector<float> support;
+  for (const auto& c : columns) support.push_back(static_cast<float>(c.second));
+  const double needed = 0.25 * median(support);
+  std::size_t a = 0, b = columns.size();
+  while (a + 1 < b && columns[a].second < needed) ++a;
+  while (b > a + 1 && columns[b - 1].second < needed) --b;
+  return {columns[a].first, columns[b - 1].first};
+}
+
+// One pass of silhouetteDiameter over (bearing, horizontal range) sorted by bearing: the stem's
+// radius, the range of its front and the spread of that range (NaN radius when no group).
+struct Silhouette {
+  double radius = kNaN, front = kNaN, spread = 0.0;
+};
+
+Silhouette silhouettePass(const std::vector<std::pair<double, double>>& br, double stem_bearing, double gap,
+                          int min_points) {
+  Silhouette out;
+  std::vector<float> bearings(br.size());
+  double range_sum = 0.0;
+  for (std::size_t i = 0; i < br.size(); ++i) bearings[i] = static_cast<float>(br[i].first), range_sum += br[i].second;
+  const double gap_angle = gap / std::max(1e-3, range_sum / std::max<std::size_t>(1, br.size()));
+  const auto g = nearestGroup(bearings, static_cast<float>(stem_bearing), gap_angle);
+  if (static_cast<int>(g.second - g.first) < min_points) return out;
+  std::vector<double> group_bearings;
+  for (std::size_t i = g.first; i < g.second; ++i) group_bearings.push_back(br[i].first);
+  const double pitch = pixelPitch(group_bearings);
+  const auto span = supportedSpan(group_bearings, pitch);
+  const double lo = span.first, hi = span.second;
+  std::vector<float> central;
+  for (std::size_t i = g.first; i < g.second; ++i)
+    if (std::fabs(br[i].first - 0.5 * (lo + hi)) <= 0.25 * (hi - lo)) central.push_back(static_cast<float>(br[i].second));
+  const double half = 0.5 * (hi - lo + pitch);
+  if (central.empty() || !(half > 0.0) || half >= 0.5 * M_PI) return out;
+  out.front = median(central);
+  std::vector<float> deviation;
+  for (float r : central) deviation.push_back(std::fabs(r - static_cast<float>(out.front)));
+  out.spread = 1.4826 * median(deviation);
+  const double s = std::sin(half);
+  out.radius = out.front * s / (1.0 - s);
+  return out;
+}
+
+// A stem's diameter from its silhouette: the bearings of the raw points (depth noise and the
+// flying pixels at its edges move points along their rays, never across them), the angle the
+// group spans plus one pixel column (its extreme pixels' centres lie within the silhouette),
+// and its distance, the median range of the group's central half (the front of the stem). A
+// second pass leaves out the points deeper than the stem's sides can be (its front + radius +
+// 3 sigma of the range noise): the flying pixels, whose bearings lie up to a pixel outside it.
+double silhouetteDiameter(const std::vector<SlicePoint>& pts, double stem_bearing, double gap, int min_points) {
+  std::vector<std::pair<double, double>> br;   // (bearing, horizontal range)
+  br.reserve(pts.size());
+  for (const SlicePoint& q : pts) br.push_back({std::atan2(q.a, q.b), std::hypot(q.a, q.b)});
+  std::sort(br.begin(), br.end());
+  const Silhouette first = silhouettePass(br, stem_bearing, gap, min_points);
+  if (!std::isfinite(first.radius)) return kNaN;
+  const double deepest = first.front + first.radius + 3.0 * first.spread;
+  std::vector<std::pair<double, double>> kept;
+  for (const auto& x : br)
+    if (x.second <= deepest) kept.push_back(x);
+  const Silhouette second = silhouettePass(kept, stem_bearing, gap, min_points);
+  return 2.0 * (std::isfinite(second.radius) ? second.radius : first.radius);
+}
+
+// The group of raw points (the frame's own pixels, before the voxel grid and the smoothing,
+// whose centroids sit up to half a voxel inside the silhouette) where the cluster's trunk group
+// lies, within `margin`; its silhouette diameter, or NaN.
+double rawTrunkWidth(const MeasureConfig& measure, const Cloud& raw, const TrunkSlice& slice,
+                     const std::vector<SlicePoint>& group, float stem_a, float stem_b, float margin) {
+  float a_lo = group.front().a, a_hi = group.back().a, b_lo = group.front().b, b_hi = b_lo;
+  for (const SlicePoint& q : group) {
+    b_lo = std::min(b_lo, q.b);
+    b_hi = std::max(b_hi, q.b);
+  }
+  std::vector<SlicePoint> s;
+  SlicePoint q;
+  for (const auto& p : raw.points)
+    if (slice.take(p.getVector3fMap(), q) && q.a >= a_lo - margin && q.a <= a_hi + margin && q.b >= b_lo - margin &&
+        q.b <= b_hi + margin)
+      s.push_back(q);
+  if (static_cast<int>(s.size()) < measure.trunk_min_points) return kNaN;
+  return silhouetteDiameter(s, std::atan2(stem_a, stem_b), measure.trunk_gap, measure.trunk_min_points);
+}
+
+// Trunk diameter: width across the view of the slice at trunk_height above the ground, the
+// group of points (split at gaps) nearest the stem, measured on the frame's raw points where
+// the result keeps them (Result::raw); NaN when the slice has too few points.
+double trunkDiameter(const MeasureConfig& measure, const Result& res, const std::vector<int>& indices,
+                     const TrunkSlice& slice, float stem_a, float stem_b, float margin) {
+  std::vector<SlicePoint> s;
+  SlicePoint q;
+  for (int i : indices)
+    if (slice.take((*res.objects)[i].getVector3fMap(), q)) s.push_back(q);
   if (static_cast<int>(s.size()) < measure.trunk_min_points) return kNaN;
   std::sort(s.begin(), s.end());
-  return nearestGroupWidth(s, stem_a, measure.trunk_gap, measure.trunk_min_points);
+  const std::vector<float> a = acrossOf(s);
+  const auto g = nearestGroup(a, stem_a, measure.trunk_gap);
+  if (static_cast<int>(g.second - g.first) < measure.trunk_min_points) return kNaN;
+  if (res.raw && !res.raw->empty()) {
+    const double w = rawTrunkWidth(measure, *res.raw, slice, std::vector<SlicePoint>(s.begin() + g.first,
+                                                                                    s.begin() + g.second),
+                                   stem_a, stem_b, margin);
+    if (std::isfinite(w)) return w;
+  }
+  return a[g.second - 1] - a[g.first];
+}
+
+// The trunk's diameter at trunk_height, from bands up the stem: ground vegetation beside the stem
+// widens the lowest bands, scaffolds the highest, the stem itself keeps its width. The lowest band
+// within trunk_agreement of the bands' lower third gives it (NaN when none does).
+double stemDiameter(const MeasureConfig& measure, const Result& res, const std::vector<int>& indices,
+                    TrunkSlice slice, float stem_a, float stem_b, float margin) {
+  std::vector<double> d;
+  const double step = 0.5 * measure.trunk_band;
+  for (int k = 0; k < std::max(1, measure.trunk_bands); ++k) {
+    TrunkSlice band = slice;
+    band.z0 += k * step;
+    band.z1 += k * step;
+    d.push_back(trunkDiameter(measure, res, indices, band, stem_a, stem_b, margin));
+  }
+  std::vector<float> finite;
+  for (double x : d)
+    if (std::isfinite(x)) finite.push_back(static_cast<float>(x));
+  if (finite.empty()) return kNaN;
+  // What widens a band only adds to it: the reference is the lower third of the bands.
+  std::sort(finite.begin(), finite.end());
+  const double ref = finite[(finite.size() - 1) / 3];
+  for (double x : d)
+    if (std::isfinite(x) && std::fabs(x - ref) <= measure.trunk_agreement * ref) return x;
+  return kNaN;
 }
 
 }  // namespace
@@ -178,8 +346,12 @@ void analyseCluster(const Config& cfg, const Roi& roi, const Cloud& objects, con
   if (cfg.height.reference != HeightReference::kOffset && ground.known) tc.height = span.h_hi - ground.level;
 
   const float stem_a = stem_h.dot(across);
-  if (cfg.measure.trunk)
-    tc.trunk_diameter = trunkDiameter(cfg.measure, objects, tc.indices, u, across, stem_a, ground.level);
+  if (cfg.measure.trunk) {
+    const double z0 = ground.level + cfg.measure.trunk_height - 0.5 * cfg.measure.trunk_band;
+    const TrunkSlice slice{u, across, u.cross(across).normalized(), z0, z0 + cfg.measure.trunk_band};
+    const float margin = cfg.voxel.enabled ? static_cast<float>(cfg.voxel.leaf_size) : 0.0f;
+    tc.trunk_diameter = stemDiameter(cfg.measure, res, tc.indices, slice, stem_a, stem_h.dot(slice.view), margin);
+  }
   // Crown width: twice the widest reach across the view from the stem axis.
   if (cfg.measure.crown) tc.crown_width = 2.0 * std::max(span.a_hi - stem_a, stem_a - span.a_lo);
 }

@@ -251,6 +251,11 @@ const std::vector<Entry>& table() {
                             "m, a horizontal gap this wide separates the stem from vegetation in the slice"));
     t.push_back(intEntry("measure/trunk_min_points", REF(int, measure.trunk_min_points), closed(1, 1000000),
                          "points needed in the slice"));
+    t.push_back(intEntry("measure/trunk_bands", REF(int, measure.trunk_bands), closed(1, 50),
+                         "slices half a trunk_band apart from trunk_height up the stem; the lowest that agrees with "
+                         "their median gives the diameter (vegetation widens the low ones, scaffolds the high ones)"));
+    t.push_back(doubleEntry("measure/trunk_agreement", REF(double, measure.trunk_agreement), leftOpen(0.0, 1.0),
+                            "relative: a slice this close to the slices' median diameter is the stem"));
     t.push_back(boolEntry("measure/crown", REF(bool, measure.crown), "estimate the crown width"));
     t.push_back(doubleEntry("measure/stem_depth", REF(double, measure.stem_depth), leftOpen(0.0, 2.0),
                             "m, the bottom of the cluster that locates the stem"));

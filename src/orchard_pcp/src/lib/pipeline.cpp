@@ -134,6 +134,7 @@ class StageLog {
     if (keep_clouds_) result_.stage_clouds[name] = Cloud::ConstPtr(new Cloud(*cloud));
   }
   void warn(const std::string& line) { result_.warnings.push_back(line); }
+  void keepRaw(const Cloud::Ptr& cloud) { result_.raw = cloud; }   // shared: never modified after
 
  private:
   Result& result_;
@@ -180,6 +181,7 @@ Cloud::Ptr cleanPaperOrder(const Config& c, const Roi& roi, const Cloud& input, 
     noteFar(stages::removeNaN(input, *cur, static_cast<float>(c.range_max)), c.range_max, log);
     log.time("nan", t, cur->size());
   }
+  log.keepRaw(cur);
   if (c.voxel.enabled && !voxelGridFits(*cur, c.voxel.leaf_size, log)) {
     cur->clear();
     return cur;
@@ -214,15 +216,17 @@ Cloud::Ptr cleanCropFirst(const Config& c, const Roi& roi, const Cloud& input, S
             c.range_max, log);
     log.time("nan_roi", t, cur->size());
   }
+  log.keepRaw(cur);
   if (c.voxel.enabled && !voxelGridFits(*cur, c.voxel.leaf_size, log)) {
     cur->clear();
     return cur;
   }
   if (c.voxel.enabled) {
     Timer t;
-    Cloud::Ptr next(new Cloud);
+    Cloud::Ptr next(new Cloud), exact(new Cloud);
     voxelize(cur, c.voxel, *next);
-    stages::cropRoi(*next, roi, *cur);
+    stages::cropRoi(*next, roi, *exact);
+    cur = exact;
     log.time("voxel", t, cur->size());
     log.save("voxel", cur);
   }

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "orchard_pcp/pipeline.h"
 
@@ -56,6 +57,59 @@ struct Scene {
     cloud.is_dense = true;
   }
 };
+
+// A depth camera's pixels (level, pinhole, f px, w x h, `camera_height` above the ground) on a
+// vertical cylinder ("stem", `tall` m) at (cx, cz), the ground, and a far wall at z = wall_z:
+// every point on its pixel's ray, depth noise sigma = noise_coeff * z^2 along the ray. Flying
+// pixels: each background pixel beside the stem (its footprint straddles the edge) takes a depth
+// mixed between the two (uniform), as a real D435i's edges do.
+inline Cloud rayCastStem(float camera_height, float cx, float cz, float radius, float tall, float wall_z,
+                         bool flying, float noise_coeff = 0.005f, int w = 640, int h = 480, float f = 385.0f,
+                         unsigned seed = 7) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> n01(0.0f, 1.0f);
+  std::uniform_real_distribution<float> u01(0.0f, 1.0f);
+  std::vector<float> depth(static_cast<std::size_t>(w) * h), stem(depth.size(), 0.0f);
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) {
+      const float dx = (u + 0.5f - 0.5f * w) / f, dy = (v + 0.5f - 0.5f * h) / f;   // ray (dx, dy, 1)
+      float z = wall_z;
+      if (dy > 0.0f) z = std::min(z, camera_height / dy);                            // ground y = height
+      // Cylinder x^2 + z^2 = r^2 around (cx, cz): (z dx - cx)^2 + (z - cz)^2 = r^2.
+      const float A = dx * dx + 1.0f, B = -2.0f * (dx * cx + cz), C = cx * cx + cz * cz - radius * radius;
+      const float disc = B * B - 4.0f * A * C;
+      if (disc >= 0.0f) {
+        const float zc = (-B - std::sqrt(disc)) / (2.0f * A);
+        if (zc > 0.0f && zc < z && camera_height - zc * dy <= tall) {
+          z = zc;
+          stem[static_cast<std::size_t>(v) * w + u] = 1.0f;
+        }
+      }
+      depth[static_cast<std::size_t>(v) * w + u] = z;
+    }
+  Cloud cloud;
+  for (int v = 1; v + 1 < h; ++v)
+    for (int u = 1; u + 1 < w; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * w + u;
+      float z = depth[i];
+      const float near_stem = stem[i - 1] + stem[i + 1] + stem[i - w] + stem[i + w] + stem[i];
+      if (flying && stem[i] == 0.0f && near_stem > 0.0f) {   // just outside the silhouette: a mixed depth
+        float zs = z, zb = z;
+        for (std::size_t j : {i - 1, i + 1, i - w, i + w, i}) {
+          if (stem[j] > 0.0f) zs = std::min(zs, depth[j]);
+          else zb = std::max(zb, depth[j]);
+        }
+        z = zs + u01(rng) * (zb - zs);
+      }
+      z += noise_coeff * z * z * n01(rng);
+      const float dx = (u + 0.5f - 0.5f * w) / f, dy = (v + 0.5f - 0.5f * h) / f;
+      cloud.push_back(Point(dx * z, dy * z, z));
+    }
+  cloud.width = static_cast<std::uint32_t>(cloud.size());
+  cloud.height = 1;
+  cloud.is_dense = true;
+  return cloud;
+}
 
 inline Cloud randomCloud(std::mt19937& rng, int n, float extent) {
   std::uniform_real_distribution<float> u(-extent, extent);

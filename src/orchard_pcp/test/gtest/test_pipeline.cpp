@@ -223,6 +223,21 @@ TEST(Pipeline, AVoxelGridTooLargeForItsIndexIsRefusedWithAWarning) {
   EXPECT_TRUE(r.clusters.empty());
 }
 
+TEST(Pipeline, TrunkDiameterFromTheSilhouetteOfTheRawPixels) {
+  // A 6 cm stem 2.2 m away seen by a 640 x 480 depth camera at 1 m: its trunk is 0.3 m above the
+  // ground. Voxel centroids sit inside the silhouette, depth noise spreads points across it, and
+  // flying pixels at its edges reach towards the wall: the silhouette's bearings see none of that.
+  for (const bool flying : {false, true}) {
+    const Cloud cloud = test::rayCastStem(kCam, 0.1f, 2.2f, 0.03f, 1.7f, 6.0f, flying);
+    for (const Config& c : {Config(), Config::fast()}) {
+      const Result r = Pipeline{c}.process(cloud);
+      const auto trees = accepted(r);
+      ASSERT_EQ(trees.size(), 1u) << "flying " << flying;
+      EXPECT_NEAR(trees[0]->trunk_diameter, 0.06, 0.005) << "flying " << flying;
+    }
+  }
+}
+
 TEST(Pipeline, KeepsStageCloudsOnRequest) {
   const test::Scene s = twoTrees();
   const Result r = Pipeline(Config()).process(s.cloud, FrameInfo(), true);
