@@ -279,7 +279,7 @@ double rawTrunkWidth(const MeasureConfig& measure, const Cloud& raw, const Trunk
 // Trunk diameter: width across the view of the slice at trunk_height above the ground, the
 // group of points (split at gaps) nearest the stem, measured on the frame's raw points where
 // the result keeps them (Result::raw); NaN when the slice has too few points.
-double trunkDiameter(const MeasureConfig& measure, const Result& res, const std::vector<int>& indices,
+double trunkDiameter(const MeasureConfig& measure, const Result& res, const Cloud* raw, const std::vector<int>& indices,
                      const TrunkSlice& slice, float stem_a, float stem_b, float margin) {
   std::vector<SlicePoint> s;
   SlicePoint q;
@@ -290,13 +290,30 @@ double trunkDiameter(const MeasureConfig& measure, const Result& res, const std:
   const std::vector<float> a = acrossOf(s);
   const auto g = nearestGroup(a, stem_a, measure.trunk_gap);
   if (static_cast<int>(g.second - g.first) < measure.trunk_min_points) return kNaN;
-  if (res.raw && !res.raw->empty()) {
-    const double w = rawTrunkWidth(measure, *res.raw, slice, std::vector<SlicePoint>(s.begin() + g.first,
+  if (raw && !raw->empty()) {
+    const double w = rawTrunkWidth(measure, *raw, slice, std::vector<SlicePoint>(s.begin() + g.first,
                                                                                     s.begin() + g.second),
                                    stem_a, stem_b, margin);
     if (std::isfinite(w)) return w;
   }
   return a[g.second - 1] - a[g.first];
+}
+
+// The raw points within `margin` of the cluster's points in `slice` (across, along the view, and
+// in height): all that any band of the stem may use.
+void rawNearStem(const Cloud& raw, const Cloud& objects, const std::vector<int>& indices, const TrunkSlice& slice,
+                 float margin, Cloud& near) {
+  float a_lo = std::numeric_limits<float>::max(), a_hi = -a_lo, b_lo = a_lo, b_hi = -a_lo;
+  SlicePoint q;
+  for (int i : indices)
+    if (slice.take(objects[i].getVector3fMap(), q)) {
+      a_lo = std::min(a_lo, q.a), a_hi = std::max(a_hi, q.a);
+      b_lo = std::min(b_lo, q.b), b_hi = std::max(b_hi, q.b);
+    }
+  for (const auto& p : raw.points)
+    if (slice.take(p.getVector3fMap(), q) && q.a >= a_lo - margin && q.a <= a_hi + margin && q.b >= b_lo - margin &&
+        q.b <= b_hi + margin)
+      near.push_back(p);
 }
 
 // The trunk's diameter at trunk_height, from bands up the stem: ground vegetation beside the stem
@@ -306,11 +323,16 @@ double stemDiameter(const MeasureConfig& measure, const Result& res, const std::
                     TrunkSlice slice, float stem_a, float stem_b, float margin) {
   std::vector<double> d;
   const double step = 0.5 * measure.trunk_band;
-  for (int k = 0; k < std::max(1, measure.trunk_bands); ++k) {
+  const int bands = std::max(1, measure.trunk_bands);
+  TrunkSlice all = slice;   // every band: the raw points near this stem are gathered once
+  all.z1 += (bands - 1) * step;
+  Cloud near;
+  if (res.raw) rawNearStem(*res.raw, *res.objects, indices, all, margin, near);
+  for (int k = 0; k < bands; ++k) {
     TrunkSlice band = slice;
     band.z0 += k * step;
     band.z1 += k * step;
-    d.push_back(trunkDiameter(measure, res, indices, band, stem_a, stem_b, margin));
+    d.push_back(trunkDiameter(measure, res, res.raw ? &near : nullptr, indices, band, stem_a, stem_b, margin));
   }
   std::vector<float> finite;
   for (double x : d)
@@ -346,7 +368,8 @@ void analyseCluster(const Config& cfg, const Roi& roi, const Cloud& objects, con
   if (cfg.height.reference != HeightReference::kOffset && ground.known) tc.height = span.h_hi - ground.level;
 
   const float stem_a = stem_h.dot(across);
-  if (cfg.measure.trunk) {
+  // The stem's silhouette costs a pass over the frame's raw points: only for the trees kept.
+  if (cfg.measure.trunk && tc.status == ClusterStatus::kAccepted) {
     const double z0 = ground.level + cfg.measure.trunk_height - 0.5 * cfg.measure.trunk_band;
     const TrunkSlice slice{u, across, u.cross(across).normalized(), z0, z0 + cfg.measure.trunk_band};
     const float margin = cfg.voxel.enabled ? static_cast<float>(cfg.voxel.leaf_size) : 0.0f;
