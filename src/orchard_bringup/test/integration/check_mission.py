@@ -6,7 +6,7 @@ bag, the map and the recording topics against the parameters:
 ~output (folder), ~timeout (s, wall), ~expect_skipped (list of tour indices that must be skipped;
 [] = every waypoint visited), ~unseen_allowed (int: how many true trees may be seen by no visited
 waypoint within ~max_range inside ~hfov_deg; 0 = every tree seen), ~kills ([[N, node], ...]: node
-killed with rosnode kill when the N-th recording starts), ~expect_stopped (perception methods
+killed with SIGKILL when the N-th recording starts: a crash, dead before the mission's next call), ~expect_stopped (perception methods
 mission.json must report stopped; every other method that ran must have answered),
 ~expect_planner_gone (the tour stopped for a dead planner and the drone flew home over the trees),
 ~expect_mapping_gone (the tour stopped for a dead mapping node, its waypoints from then on skipped:
@@ -24,7 +24,6 @@ import time
 import unittest
 
 import rosbag
-import rosnode
 import rospy
 import rostest
 from orchard_msgs.msg import RecordingGate
@@ -50,6 +49,19 @@ def mount_tmpfs(folder, size_mb):
     if done.returncode != 0:
         raise RuntimeError("this test mounts a %d MB tmpfs on %s and could not (it needs root): %s"
                            % (size_mb, folder, done.stderr.strip()))
+
+
+def kill_hard(node):
+    """SIGKILL the node's process: a crash, dead at once (rosnode kill asks it to shut down, and a
+    node busy on its way out still answered the mission's next call)."""
+    import signal
+    import xmlrpc.client
+    import rosgraph
+    uri = rosgraph.Master(rospy.get_name()).lookupNode(node)   # raises naming the node when it is not there
+    code, _, pid = xmlrpc.client.ServerProxy(uri).getPid(rospy.get_name())
+    if code != 1:
+        raise RuntimeError("node %s did not give its pid" % node)
+    os.kill(int(pid), signal.SIGKILL)
 
 
 def fill(folder, leave_mb):
@@ -93,7 +105,7 @@ class MissionTest(unittest.TestCase):
             cls.recording_seen.append(m)
             hover = sum(1 for r in cls.recording_seen if r.recording)
             if m.recording and hover in kills:
-                rosnode.kill_nodes([kills[hover]])
+                kill_hard(kills[hover])
                 rospy.loginfo("[check_mission] killed %s at hover %d", kills[hover], hover)
             if not m.recording and hover == fill_after and fill_after > 0:
                 fill(cls.output, fill_leave)

@@ -48,12 +48,35 @@ def _system_state():
     return state if code == 1 else None
 
 
+def _reachable(node, timeout=1.0):
+    """Whether node's process answers (getPid): a node that crashed (SIGKILL, a segfault) stays
+    registered with the master, its publications and services too, but answers nothing."""
+    import socket
+    import xmlrpc.client
+    import rosgraph
+    try:
+        uri = rosgraph.Master(rospy.get_name()).lookupNode(node)
+        previous = socket.getdefaulttimeout()
+        socket.setdefaulttimeout(timeout)
+        try:
+            code, _, _ = xmlrpc.client.ServerProxy(uri).getPid(rospy.get_name())
+        finally:
+            socket.setdefaulttimeout(previous)
+        return code == 1
+    except Exception:   # not registered, refused, timed out: not running
+        return False
+
+
+def _any_reachable(nodes):
+    return any(_reachable(n) for n in nodes or ())
+
+
 def _offered(service):
-    """Whether a node offers service now; None when the master cannot say."""
+    """Whether a running node offers service now; None when the master cannot say."""
     state = _system_state()
     if state is None:
         return None
-    return bool({name: nodes for name, nodes in state[2]}.get(rospy.resolve_name(service)))
+    return _any_reachable({name: nodes for name, nodes in state[2]}.get(rospy.resolve_name(service)))
 
 
 def pose_of(p):
@@ -231,7 +254,7 @@ class RosPorts:
         if state is None:
             return None
         publishers = {topic: nodes for topic, nodes in state[0]}
-        return {name: bool(publishers.get(m.answer_topic)) for name, m in self.health.methods.items()}
+        return {name: _any_reachable(publishers.get(m.answer_topic)) for name, m in self.health.methods.items()}
 
     def perception_check(self):
         alive = self._answer_publishers()
