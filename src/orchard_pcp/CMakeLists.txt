@@ -46,7 +46,7 @@ message(STATUS "orchard_pcp: fast stages built for ${PCP_ISAS} (${CMAKE_SYSTEM_P
 
 # ROS-free core: configuration, the stages (PCL and grid implementations), the pipeline.
 add_library(orchard_pcp
-  src/lib/config.cpp src/lib/pipeline.cpp src/lib/cluster_analysis.cpp src/lib/stages_pcl.cpp src/lib/stacked_merge.cpp
+  src/lib/config.cpp src/lib/image_extent.cpp src/lib/pipeline.cpp src/lib/cluster_analysis.cpp src/lib/stages_pcl.cpp src/lib/stacked_merge.cpp
   ${PCP_FAST_SOURCES})
 # Why -ffp-contract=off: the compiler fuses no multiply-add on its own (GCC does on ARM and in
 # AVX2 code), so the portable and the AVX2 kernels do the same operations: the same bits.

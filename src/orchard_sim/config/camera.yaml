@@ -25,6 +25,10 @@ mount_x: 0.1                  # (float, m, [-1, 1]) camera_link (gimbal pivot) a
 mount_z: -0.05                # (float, m, [-1, 1]) camera_link above (+) / below (-) base_link
 publish_cloud: true           # (bool) publish /camera/depth/color/points (organized xyz + rgb, NaN invalid)
 publish_aligned_depth: true   # (bool) publish /camera/aligned_depth_to_color/image_raw
+# The colour lens: the raw colour image and the depth aligned to it are distorted and their
+# camera_info carries D, as realsense-ros publishes a D435i's colour stream; zeros = a pinhole
+# lens, as the paper's Gazebo camera (sec. 5).
+color_distortion: [0.0, 0.0, 0.0, 0.0, 0.0]  # (5 floats, -, each [-2, 2]) plumb_bob k1 k2 p1 p2 k3
 
 noise:                        # D435i stereo error model (depth_noise.DepthNoiseConfig), sec. 5 sensor
   rms_coeff: 0.005            # (float, 1/m, [0, 0.1]) depth noise sigma = rms_coeff * z^2: 2 cm (1 %) at 2 m
@@ -33,4 +37,6 @@ noise:                        # D435i stereo error model (depth_noise.DepthNoise
   hole_radius_px: 8.0         # (float, px, [0.5, 200]) mean radius of a blob hole, in stream pixels
   edge_threshold: 0.08        # (float, m, (0, 10]) depth step to a 4-neighbour that marks a discontinuity
   edge_dropout_prob: 0.6      # (float, -, [0, 1]) probability that a pixel on a discontinuity has no depth
+  # Flying pixels, as real stereo edges give; 0 = none, as the paper's Gazebo camera (sec. 5).
+  flying_pixel_prob: 0.0      # (float, -, [0, 1]) probability that a kept pixel on a discontinuity to a farther surface reads a depth between the two
   seed: -1                    # (int, -, >= -1) noise seed; -1 = the simulator's noise seed (sim/noise_seed)

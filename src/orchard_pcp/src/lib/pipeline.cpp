@@ -1,6 +1,8 @@
 // Chains the stages in the configured order and times each; every cluster then goes through the
 // checks and measurements of the paper's section 6 and beyond (cluster_analysis.h).
 #include "orchard_pcp/pipeline.h"
+
+#include "orchard_pcp/image_extent.h"
 #include "orchard_pcp/stacked_merge.h"
 
 #include <algorithm>
@@ -312,7 +314,8 @@ Result Pipeline::process(const Cloud& input, const FrameInfo& frame, bool keep) 
   const Config& c = config_;
   Result res;
   res.input_points = input.size();
-  const Roi roi = makeRoi(c.roi);
+  // The frustum no wider than the image: a tree cut by the image edge is then partial.
+  const Roi roi = makeRoi(fitRoiToImage(c.roi, imageExtent(input)));
   res.up = heightAxis(c.height, frame);
   const Timer total;
   StageLog log(res, keep);

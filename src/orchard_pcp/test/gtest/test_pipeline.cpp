@@ -2,6 +2,7 @@
 // options beyond the paper, and the fast configuration against the paper's.
 #include <gtest/gtest.h>
 
+#include "orchard_pcp/image_extent.h"
 #include "orchard_pcp/pipeline.h"
 #include "scenes.h"
 
@@ -236,6 +237,51 @@ TEST(Pipeline, TrunkDiameterFromTheSilhouetteOfTheRawPixels) {
       EXPECT_NEAR(trees[0]->trunk_diameter, 0.06, 0.005) << "flying " << flying;
     }
   }
+}
+
+// An organized 640 x 480 image (NaN where a ray meets nothing within 8 m) of a level camera 1.2 m
+// above flat ground, a 0.3 m wide, 2.4 m tall column 2.6 m ahead: vertical FOV vfov_deg.
+Cloud organizedColumn(double vfov_deg) {
+  const int w = 640, h = 480;
+  const float f = static_cast<float>(0.5 * h / std::tan(vfov_deg * M_PI / 360.0)), cam = 1.2f;
+  Cloud cloud;
+  cloud.width = w;
+  cloud.height = h;
+  cloud.is_dense = false;
+  cloud.points.resize(static_cast<std::size_t>(w) * h);
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) {
+      const float dx = (u - 0.5f * (w - 1)) / f, dy = (v - 0.5f * (h - 1)) / f;
+      float z = std::numeric_limits<float>::quiet_NaN();
+      if (dy > 0.0f && cam / dy < 8.0f) z = cam / dy;                       // the ground, y = cam
+      const float zc = 2.45f;                                               // the column's front face
+      if (std::fabs(dx * zc) <= 0.15f && cam - zc * dy <= 2.4f && dy * zc <= cam) z = zc;
+      cloud.points[static_cast<std::size_t>(v) * w + u] = Point(dx * z, dy * z, z);
+    }
+  return cloud;
+}
+
+TEST(Pipeline, AnImageNarrowerThanTheRoiCutsTreesThatArePartial) {
+  // The depth stream's 58 deg sees the 2.4 m column whole; the colour camera's 42 deg (the depth
+  // aligned to colour) cuts its top inside the configured +-29 deg frustum: partial, no height.
+  const ImageExtent wide = imageExtent(organizedColumn(58.0)), narrow = imageExtent(organizedColumn(42.0));
+  ASSERT_TRUE(wide.known && narrow.known);
+  EXPECT_NEAR(std::atan(narrow.tan_y) * 180.0 / M_PI, 21.0, 0.05);
+  EXPECT_NEAR(std::atan(narrow.tan_x) * 180.0 / M_PI, std::atan(640.0 / 480.0 * std::tan(21.0 * M_PI / 180.0)) * 180.0 / M_PI, 0.05);
+  const RoiConfig roi;
+  EXPECT_EQ(fitRoiToImage(roi, wide).half_angle_y_deg, roi.half_angle_y_deg);   // as wide as the ROI: unchanged
+  EXPECT_NEAR(fitRoiToImage(roi, narrow).half_angle_y_deg, 21.0, 0.05);
+  EXPECT_FALSE(imageExtent(test::rayCastStem(kCam, 0.1f, 2.2f, 0.03f, 1.7f, 6.0f, false)).known);  // unorganized
+  Config c;
+  c.height.reference = HeightReference::kPlane;
+  const auto whole = accepted(Pipeline{c}.process(organizedColumn(58.0)));
+  ASSERT_EQ(whole.size(), 1u);
+  EXPECT_NEAR(whole[0]->height, 2.4, 0.08);   // voxel and MLS round the top
+  const Result cut = Pipeline{c}.process(organizedColumn(42.0));
+  EXPECT_TRUE(accepted(cut).empty());
+  bool partial = false;
+  for (const TreeCluster& tc : cut.clusters) partial = partial || tc.status == ClusterStatus::kPartial;
+  EXPECT_TRUE(partial);
 }
 
 TEST(Pipeline, KeepsStageCloudsOnRequest) {

@@ -1,7 +1,10 @@
 // Depth image + CameraInfo -> points in the image's optical frame, for every package: the
 // intrinsics come from ROS's own image_geometry::PinholeCameraModel (binning and ROI applied), the
 // depth image is validated first (encoding, byte order, step, size, and its size against the
-// camera's). Header-only; link image_geometry (orchard_plumbing's catkin dependency).
+// camera's). A camera_info with lens distortion (plumb_bob or rational_polynomial, as realsense-ros
+// gives the colour stream and so the depth aligned to it) back-projects each pixel along its
+// undistorted ray (OpenCV's undistortPoints). Header-only; link image_geometry (orchard_plumbing's
+// catkin dependency).
 //
 // depth_image_proc::convert is not used: it fixes 16-bit depth at 1 mm per unit and writes a
 // PointCloud2, where callers here need a configurable scale, a [min, max] depth window and their
@@ -16,6 +19,7 @@
 #include <vector>
 
 #include <image_geometry/pinhole_camera_model.h>
+#include <opencv2/calib3d.hpp>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/image_encodings.h>
@@ -36,7 +40,52 @@ inline bool depthHostIsBigEndian()
   const std::uint16_t one = 1;
   return *reinterpret_cast<const std::uint8_t*>(&one) == 0;
 }
+
+// x / z and y / z of every pixel's undistorted ray, row-major, for a camera with distortion.
+// Why a per-thread cache: undistortPoints iterates per pixel (~10 ms at 640x480) and a stream's
+// camera_info does not change from frame to frame.
+struct UndistortedRays
+{
+  cv::Matx33d K;
+  cv::Mat D;
+  int width = 0, height = 0;
+  std::vector<cv::Point2f> rays;
+};
+
+inline const std::vector<cv::Point2f>& undistortedRays(const image_geometry::PinholeCameraModel& model, int width,
+                                                      int height)
+{
+  thread_local UndistortedRays cache;
+  const cv::Matx33d& K = model.intrinsicMatrix();
+  const cv::Mat_<double>& D = model.distortionCoeffs();
+  const bool same = cache.width == width && cache.height == height && cache.K == K && cache.D.size() == D.size() &&
+                    cv::norm(cache.D, D, cv::NORM_INF) == 0.0;
+  if (!same)
+  {
+    std::vector<cv::Point2f> pixels;
+    pixels.reserve(static_cast<std::size_t>(width) * height);
+    for (int r = 0; r < height; ++r)
+      for (int c = 0; c < width; ++c)
+        pixels.emplace_back(static_cast<float>(c), static_cast<float>(r));
+    cache.rays.clear();
+    // Why the criteria: OpenCV's default 5 iterations leave ~0.1 px at the corners of a D435i image.
+    cv::undistortPoints(pixels, cache.rays, cv::Mat(K), D, cv::noArray(), cv::noArray(),
+                        cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 50, 1e-9));
+    cache.K = K;
+    cache.D = D.clone();
+    cache.width = width;
+    cache.height = height;
+  }
+  return cache.rays;
+}
 }  // namespace detail
+
+// True when `model` has a non-zero distortion coefficient (its raw pixels are not a pinhole's).
+inline bool hasDistortion(const image_geometry::PinholeCameraModel& model)
+{
+  const cv::Mat_<double>& D = model.distortionCoeffs();
+  return !D.empty() && cv::countNonZero(D != 0.0) > 0;
+}
 
 // "" when `depth` can be read: 16UC1 / mono16 or 32FC1, this machine's byte order, step >= width
 // * bytes per pixel, data >= step * height. Else the reason.
@@ -82,12 +131,21 @@ inline std::string cameraModelFor(const sensor_msgs::Image& depth, const sensor_
   if (!(fx > 0.0) || !(fy > 0.0) || !std::isfinite(fx) || !std::isfinite(fy) || !std::isfinite(cx) ||
       !std::isfinite(cy))
     return "camera_info K has no valid focal length";
+  if (hasDistortion(*model))
+  {
+    if (info.distortion_model != "plumb_bob" && info.distortion_model != "rational_polynomial")
+      return "camera_info distortion model '" + info.distortion_model +
+             "' with non-zero D is not supported (plumb_bob, rational_polynomial)";
+    if (!cv::checkRange(model->distortionCoeffs()))
+      return "camera_info D holds a non-finite coefficient";
+  }
   return "";
 }
 
 // Back-projects every pixel of a checked `depth` (checkDepthImage, cameraModelFor) with K of
-// `model`: calls point(index, x, y, z) for a valid depth, invalid(index) for depth 0, NaN, or
-// outside the window; index = row * width + col. Returns the number of valid points.
+// `model` (and its distortion, where it has one: each pixel along its undistorted ray): calls
+// point(index, x, y, z) for a valid depth, invalid(index) for depth 0, NaN, or outside the window;
+// index = row * width + col. Returns the number of valid points.
 template <typename PointFn, typename InvalidFn>
 std::size_t depthToPoints(const sensor_msgs::Image& depth, const image_geometry::PinholeCameraModel& model,
                           const DepthWindow& window, PointFn point, InvalidFn invalid)
@@ -100,6 +158,10 @@ std::size_t depthToPoints(const sensor_msgs::Image& depth, const image_geometry:
   std::vector<float> ray_x(depth.width);
   for (std::uint32_t c = 0; c < depth.width; ++c)
     ray_x[c] = static_cast<float>((c - cx) / fx);
+  const std::vector<cv::Point2f>* rays =
+      hasDistortion(model) ? &detail::undistortedRays(model, static_cast<int>(depth.width),
+                                                      static_cast<int>(depth.height)) :
+                             nullptr;
   std::size_t valid = 0;
   for (std::uint32_t r = 0; r < depth.height; ++r)
   {
@@ -122,6 +184,12 @@ std::size_t depthToPoints(const sensor_msgs::Image& depth, const image_geometry:
       if (!(z > 0.0f) || !std::isfinite(z) || z < window.min || z > window.max)
       {
         invalid(first + c);
+      }
+      else if (rays != nullptr)
+      {
+        const cv::Point2f& ray = (*rays)[first + c];
+        point(first + c, ray.x * z, ray.y * z, z);
+        ++valid;
       }
       else
       {

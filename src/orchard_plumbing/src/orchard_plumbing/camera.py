@@ -91,21 +91,22 @@ class PinholeCamera:
         return PinholeCamera(int(width), int(height), self.fx * sx, self.fy * sy,
                              (self.cx + EDGE_OFFSET) * sx - EDGE_OFFSET, (self.cy + EDGE_OFFSET) * sy - EDGE_OFFSET)
 
-    def camera_info_fields(self):
-        """Fields of sensor_msgs/CameraInfo (plumb_bob, zero distortion, row-major lists)."""
+    def camera_info_fields(self, D=None):
+        """Fields of sensor_msgs/CameraInfo (plumb_bob, row-major lists): distortion D (k1 k2 p1 p2 k3)
+        of raw pixels whose pinhole camera this is, none by default."""
         return {
             "width": self.width, "height": self.height, "distortion_model": "plumb_bob",
-            "D": [0.0] * 5,
+            "D": [0.0] * 5 if D is None else [float(v) for v in D],
             "K": [self.fx, 0.0, self.cx, 0.0, self.fy, self.cy, 0.0, 0.0, 1.0],
             "R": [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
             "P": [self.fx, 0.0, self.cx, 0.0, 0.0, self.fy, self.cy, 0.0, 0.0, 0.0, 1.0, 0.0],
         }
 
-    def camera_info(self, frame_id="", stamp=None):
-        """This camera as a sensor_msgs/CameraInfo."""
+    def camera_info(self, frame_id="", stamp=None, D=None):
+        """This camera as a sensor_msgs/CameraInfo (with distortion D, as camera_info_fields)."""
         from sensor_msgs.msg import CameraInfo
         msg = CameraInfo()
-        for name, value in self.camera_info_fields().items():
+        for name, value in self.camera_info_fields(D).items():
             setattr(msg, name, value)
         msg.header.frame_id = frame_id
         if stamp is not None:

@@ -1,4 +1,6 @@
 // Depth image + CameraInfo -> points: the pinhole back-projection and each refusal named.
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 
 #include <gtest/gtest.h>
@@ -88,6 +90,62 @@ TEST(DepthToPoints, RefusalsNameTheProblem)
   info = cameraInfo();
   info.K[0] = 0.0;
   EXPECT_NE(cameraModelFor(depthImage(), info, &model).find("focal length"), std::string::npos);
+  info = cameraInfo();
+  info.distortion_model = "equidistant";
+  info.D = { 0.1, 0.0, 0.0, 0.0 };
+  EXPECT_NE(cameraModelFor(depthImage(), info, &model).find("'equidistant'"), std::string::npos);
+  info.distortion_model = "plumb_bob";
+  info.D = { 0.1, std::nan(""), 0.0, 0.0, 0.0 };
+  EXPECT_NE(cameraModelFor(depthImage(), info, &model).find("non-finite"), std::string::npos);
+}
+
+// A plane 2 m ahead seen through a D435i-like lens (plumb_bob): every back-projected point must
+// project, with the same K and D, onto the pixel it came from. Pinhole rays miss by pixels at the
+// corners.
+TEST(DepthToPoints, DistortedPixelsFollowTheirUndistortedRays)
+{
+  const int w = 64, h = 48;
+  sensor_msgs::Image img;
+  img.width = w;
+  img.height = h;
+  img.encoding = sensor_msgs::image_encodings::TYPE_32FC1;
+  img.step = 4 * w;
+  img.data.resize(img.step * h);
+  for (int i = 0; i < w * h; ++i)
+  {
+    const float z = 2.0f;
+    std::memcpy(&img.data[4 * i], &z, 4);
+  }
+  sensor_msgs::CameraInfo info;
+  info.width = w;
+  info.height = h;
+  info.distortion_model = "plumb_bob";
+  info.D = { 0.14, -0.45, 0.001, -0.002, 0.40 };
+  info.K = { 50.0, 0.0, 31.5, 0.0, 50.0, 23.5, 0.0, 0.0, 1.0 };
+  image_geometry::PinholeCameraModel model;
+  ASSERT_EQ(cameraModelFor(img, info, &model), "");
+  ASSERT_TRUE(hasDistortion(model));
+  std::vector<cv::Point3f> points(w * h);
+  ASSERT_EQ(depthToPoints(img, model, DepthWindow(),
+                          [&](std::size_t i, float x, float y, float z) { points[i] = cv::Point3f(x, y, z); },
+                          [](std::size_t) {}),
+            static_cast<std::size_t>(w * h));
+  std::vector<cv::Point2f> projected;
+  cv::projectPoints(points, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), cv::Mat(model.intrinsicMatrix()),
+                    model.distortionCoeffs(), projected);
+  double worst = 0.0, pinhole_worst = 0.0;
+  for (int r = 0; r < h; ++r)
+    for (int c = 0; c < w; ++c)
+    {
+      const cv::Point2f& p = projected[r * w + c];
+      worst = std::max(worst, static_cast<double>(std::hypot(p.x - c, p.y - r)));
+      const cv::Point3f& q = points[r * w + c];
+      const double u = 50.0 * q.x / q.z + 31.5, v = 50.0 * q.y / q.z + 23.5;
+      pinhole_worst = std::max(pinhole_worst, std::hypot(u - c, v - r));
+    }
+  EXPECT_LT(worst, 1e-3);
+  EXPECT_GT(pinhole_worst, 0.3);  // the rays are not the pinhole's: the lens moves corner pixels by ~0.5 px
+  EXPECT_FLOAT_EQ(points[0].z, 2.0f);
 }
 
 }  // namespace orchard_plumbing

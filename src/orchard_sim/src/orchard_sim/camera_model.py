@@ -94,6 +94,8 @@ class CameraConfig:
     mount_z: float = -0.05
     publish_cloud: bool = True         # /camera/depth/color/points
     publish_aligned_depth: bool = True  # /camera/aligned_depth_to_color/image_raw
+    # plumb_bob k1 k2 p1 p2 k3 of the colour lens (raw colour and aligned depth, camera_info D)
+    color_distortion: list = field(default_factory=lambda: [0.0] * 5)
     noise: DepthNoiseConfig = field(default_factory=DepthNoiseConfig)
 
     def __post_init__(self):
@@ -110,6 +112,11 @@ class CameraConfig:
         for name in ("publish_cloud", "publish_aligned_depth"):
             if not isinstance(getattr(self, name), bool):
                 raise ConfigError("camera/" + name, getattr(self, name), "true or false")
+        d = self.color_distortion
+        if (not isinstance(d, (list, tuple)) or len(d) != 5
+                or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and abs(v) <= 2.0 for v in d)):
+            raise ConfigError("camera/color_distortion", d, "5 numbers k1 k2 p1 p2 k3, each within [-2, 2]")
+        self.color_distortion = [float(v) for v in d]
         self.noise.validate("camera/noise/")
 
     @classmethod

@@ -3,7 +3,9 @@
 The D435i measures depth by stereo matching, so its error grows with the square of the depth
 (sigma_z = z^2 * subpixel / (f * baseline)); it loses pixels at random, in blobs where matching
 fails (texture-less or specular patches) and at depth discontinuities (occlusion shadows and
-edge fattening). Invalid pixels are 0, as in realsense-ros depth images.
+edge fattening). Pixels on a discontinuity that it does not lose may be "flying pixels": the
+matching window straddles the front and the back surface and returns a depth between them.
+Invalid pixels are 0, as in realsense-ros depth images.
 """
 from dataclasses import dataclass
 from functools import lru_cache
@@ -27,6 +29,8 @@ class DepthNoiseConfig:
     hole_radius_px: float = 8.0      # mean radius of a blob hole (px of the stream)
     edge_threshold: float = 0.08     # depth step (m) to a 4-neighbour that marks a discontinuity
     edge_dropout_prob: float = 0.6   # probability that a pixel on a discontinuity is invalid
+    flying_pixel_prob: float = 0.0   # probability that a kept pixel on a discontinuity to a farther
+                                     # surface reads a depth between the two (0: the paper's Gazebo camera)
     seed: int = -1                   # noise seed; -1 = the simulator's noise seed (world seed)
 
     def __post_init__(self):
@@ -39,6 +43,7 @@ class DepthNoiseConfig:
         check_range(prefix + "hole_radius_px", self.hole_radius_px, 0.5, 200.0)
         check_range(prefix + "edge_threshold", self.edge_threshold, 0.0, 10.0, low_open=True)
         check_range(prefix + "edge_dropout_prob", self.edge_dropout_prob, 0.0, 1.0)
+        check_range(prefix + "flying_pixel_prob", self.flying_pixel_prob, 0.0, 1.0)
         self.seed = check_int(prefix + "seed", self.seed, -1)
 
     @classmethod
@@ -54,7 +59,7 @@ class DepthNoiseConfig:
     @classmethod
     def noiseless(cls):
         """No noise and no dropouts: depth equals truth within [depth_min, depth_max]."""
-        return cls(rms_coeff=0.0, dropout_prob=0.0, hole_count=0.0, edge_dropout_prob=0.0)
+        return cls(rms_coeff=0.0, dropout_prob=0.0, hole_count=0.0, edge_dropout_prob=0.0, flying_pixel_prob=0.0)
 
 
 def noise_reach(cfg, depth_max):
@@ -80,6 +85,8 @@ def discontinuities(z, threshold):
 
 # Streams of the per-pixel random numbers (render/include/orchard_render/depth.h).
 _STREAM_EDGE, _STREAM_GAUSS, _STREAM_DROPOUT = 1, 2, 3
+# Streams of the flying-pixel draws (NumPy only: applied after either path, on its output).
+_STREAM_FLYING, _STREAM_MIX = 4, 5
 
 
 @lru_cache(maxsize=1)
@@ -134,12 +141,49 @@ def _noise_native(lib, z_true, cfg, seed, depth_min, depth_max):
     return out
 
 
+def _farther_neighbour(z_true, threshold, reach):
+    """(H, W) float32: the depth of the farthest 4-neighbour that lies more than ``threshold``
+    behind the pixel and has a return within ``reach``; NaN where there is none (a silhouette
+    against the sky has nothing behind it to mix with)."""
+    z = np.where(np.isfinite(z_true) & (z_true > 0) & (z_true <= reach), z_true, np.float32(np.nan))
+    best = np.full(z.shape, np.nan, dtype=np.float32)
+    padded = np.pad(z, 1, constant_values=np.nan)
+    h, w = z.shape
+    with np.errstate(invalid="ignore"):
+        for dr, dc in ((-1, 0), (1, 0), (0, -1), (0, 1)):
+            n = padded[1 + dr:1 + dr + h, 1 + dc:1 + dc + w]
+            behind = (n - z > np.float32(threshold)) & ~(n <= best)
+            best = np.where(behind, n, best)
+    return best
+
+
+def add_flying_pixels(z, z_true, cfg, seed, depth_min, depth_max):
+    """Flying pixels on the valid pixels of noisy depth ``z`` (0 = invalid), in place: a pixel whose
+    true depth steps by more than edge_threshold to a farther neighbour reads, with probability
+    flying_pixel_prob, its depth plus a uniform share of the step; outside [depth_min, depth_max]
+    it becomes invalid. Counter-based draws, as the noise: the same bits on either path."""
+    if cfg.flying_pixel_prob <= 0:
+        return z
+    back = _farther_neighbour(z_true, cfg.edge_threshold, noise_reach(cfg, depth_max))
+    h, w = z.shape
+    idx = np.arange(h * w, dtype=np.uint32).reshape(h, w)
+    fly = (z > 0) & np.isfinite(back)
+    fly &= _uniform01(_pixel_hash(idx, seed, _STREAM_FLYING)) < np.float32(cfg.flying_pixel_prob)
+    share = _uniform01(_pixel_hash(idx, seed, _STREAM_MIX))
+    mixed = z + share * (back - z_true)
+    with np.errstate(invalid="ignore"):
+        mixed = np.where((mixed >= np.float32(depth_min)) & (mixed <= np.float32(depth_max)), mixed, np.float32(0.0))
+    z[fly] = mixed[fly]
+    return z
+
+
 def apply_depth_noise(z_true, cfg, rng, depth_min, depth_max):
     """Noisy D435i depth (H, W) float32 in m, 0 = invalid, from the true depth z_true (H, W) (m,
     along the optical axis), inf (or <= 0) where the ray hit nothing.
 
     Invalid: no hit, outside [depth_min, depth_max] after noise, random dropouts, blob holes,
-    dropouts on discontinuities. The per-pixel draws are counter-based (a hash of the pixel and
+    dropouts on discontinuities. Flying pixels on the kept discontinuities (add_flying_pixels).
+    The per-pixel draws are counter-based (a hash of the pixel and
     one seed drawn from rng per frame), so the compiled path (liborchard_render) and the NumPy
     one give the same bits, and a draw never depends on what lies beyond the depth reach.
     """
@@ -151,6 +195,7 @@ def apply_depth_noise(z_true, cfg, rng, depth_min, depth_max):
         out = _noise_native(native.library(), z_true, cfg, seed, depth_min, depth_max)
     else:
         out = _noise_numpy(z_true, cfg, seed, depth_min, depth_max)
+    add_flying_pixels(out, z_true, cfg, seed, depth_min, depth_max)
     n_holes = rng.poisson(cfg.hole_count) if cfg.hole_count > 0 else 0
     if n_holes:
         mask = np.zeros((h, w), dtype=np.uint8)

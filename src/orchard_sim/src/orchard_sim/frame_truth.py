@@ -45,11 +45,12 @@ class TreeVertexIndex:
         self.slices = {int(i): slice(int(s), int(e)) for i, s, e in zip(ids, starts, ends)}
 
 
-def tree_boxes(world, mesh, T_map_optical, intr, view, depth_max, index=None) -> List[TreeBox]:
+def tree_boxes(world, mesh, T_map_optical, intr, view, depth_max, index=None, lens=None) -> List[TreeBox]:
     """TreeBox of every tree of ``world`` whose projection touches the image.
 
     view: the renderer.View of this pose and intrinsics (for occlusion); index: a TreeVertexIndex
-    of ``mesh`` (built here when None).
+    of ``mesh`` (built here when None); lens: the LensDistortion of raw images (boxes in raw
+    pixels), None for pinhole images.
     """
     if index is None:
         index = TreeVertexIndex(mesh)
@@ -73,7 +74,8 @@ def tree_boxes(world, mesh, T_map_optical, intr, view, depth_max, index=None) ->
             continue
         x = intr.fx * q[front, 0] / z[front] + intr.cx + 0.5
         y = intr.fy * q[front, 1] / z[front] + intr.cy + 0.5
-        bx0, bx1, by0, by1 = x.min(), x.max(), y.min(), y.max()
+        bx, by = (x, y) if lens is None else lens.pixels(x, y)
+        bx0, bx1, by0, by1 = bx.min(), bx.max(), by.min(), by.max()
         if bx1 <= 0 or by1 <= 0 or bx0 >= w or by0 >= h:
             continue
         inside = (x >= 0) & (x < w) & (y >= 0) & (y < h)

@@ -18,6 +18,7 @@ from .camera_model import (T_base_camera_link, T_link_color_optical, T_link_dept
 from .collision import CollisionChecker
 from orchard_plumbing.params import ConfigError
 from .depth_noise import apply_depth_noise, coloured_cloud
+from .lens_distortion import LensDistortion
 from .drone import DroneState, KinematicDrone
 from .frame_truth import TreeVertexIndex, tree_boxes
 from .goal import ACTIVE, IDLE, PREEMPTED, GoalStatus, GoalTracker, land_goal, takeoff_goal
@@ -126,6 +127,7 @@ class Simulator:
                               "equal to camera/depth/fps (%g): both streams are rendered together" % d.fps)
         self.depth_intr = PinholeCamera.from_fov(d.width, d.height, d.hfov_deg, d.vfov_deg)
         self.color_intr = PinholeCamera.from_fov(c.width, c.height, c.hfov_deg, c.vfov_deg)
+        self.color_lens = LensDistortion.for_coeffs(self.color_intr, camera_cfg.color_distortion)
         self.camera_enabled = sim_cfg.camera_enabled
 
         self.time = 0.0
@@ -235,6 +237,10 @@ class Simulator:
         T_ml = T_mb @ T_base_camera_link(s.gimbal_pitch, self.camera_cfg)
         return T_mb, T_ml @ T_link_color_optical(self.camera_cfg), T_ml @ T_link_depth_optical()
 
+    def color_camera_info(self, frame_id="", stamp=None):
+        """sensor_msgs/CameraInfo of the colour stream and the depth aligned to it (the lens's D)."""
+        return self.color_intr.camera_info(frame_id, stamp, D=self.camera_cfg.color_distortion)
+
     def _rng(self, index, stream):
         # Why a generator per frame and stream: a frame's noise is then the same whichever other
         # streams are rendered (subscribed) and whatever frames came before it.
@@ -255,9 +261,10 @@ class Simulator:
         if shaded or streams & {"aligned_depth", "truth"}:
             view = self.renderer.render(T_mc, self.color_intr, want_color=shaded, rng=self._rng(index, "color"))
         aligned = depth = cloud = cloud_rgb = points = truth = None
+        lens = self.color_lens
         if "aligned_depth" in streams:
-            aligned = apply_depth_noise(view.z, cfg.noise, self._rng(index, "aligned_depth"), cfg.depth_min,
-                                        cfg.depth_max)
+            aligned = apply_depth_noise(view.z if lens is None else lens.depth(view.z), cfg.noise,
+                                        self._rng(index, "aligned_depth"), cfg.depth_min, cfg.depth_max)
         if streams & {"depth", "cloud"}:
             depth, _ = self.renderer.render_depth(T_md, self.depth_intr, cfg.noise, self._rng(index, "depth"),
                                                   cfg.depth_min, cfg.depth_max, want_rgb=False)
@@ -266,10 +273,14 @@ class Simulator:
             cloud, cloud_rgb, points = coloured_cloud(depth, self.depth_intr, invert(T_mc) @ T_md, self.color_intr,
                                                       view.rgb, packed=True)
         if "truth" in streams:
-            truth = tree_boxes(self.world, self.mesh, T_mc, self.color_intr, view, cfg.depth_max, index=self.tree_index)
+            truth = tree_boxes(self.world, self.mesh, T_mc, self.color_intr, view, cfg.depth_max, index=self.tree_index,
+                               lens=lens)
+        color = None
+        if "color" in streams:
+            color = view.rgb if lens is None else lens.image(view.rgb)
         frame = CameraFrame(
             stamp=self.time, T_map_base=T_mb, gimbal_pitch=self.drone.state.gimbal_pitch,
-            T_map_color_optical=T_mc, T_map_depth_optical=T_md, color=view.rgb if "color" in streams else None,
+            T_map_color_optical=T_mc, T_map_depth_optical=T_md, color=color,
             aligned_depth=aligned, depth=depth if "depth" in streams else None, cloud_xyz=cloud,
             cloud_rgb=cloud_rgb, cloud_points=points, truth=truth, index=index)
         frame.render_time = self._wall() - start

@@ -55,6 +55,30 @@ def test_edges_drop_out_at_discontinuities_only():
     assert not discontinuities(ramp, 0.08).any()
 
 
+def test_flying_pixels_lie_between_the_front_and_the_surface_behind():
+    z = np.full((H, W), 1.0, np.float32)
+    z[:, W // 2:] = 2.0
+    z[: H // 4, : W // 4] = np.inf            # sky beside the front: nothing to mix with there
+    cfg = DepthNoiseConfig(rms_coeff=0.0, dropout_prob=0.0, hole_count=0.0, edge_dropout_prob=0.0,
+                           flying_pixel_prob=0.5)
+    out = apply_depth_noise(z, cfg, np.random.default_rng(4), 0.28, 3.0)
+    front = out[:, W // 2 - 1]
+    flying = (front > 1.0) & (front < 2.0)
+    assert 0.4 < flying.mean() < 0.6                   # half of the front's edge pixels fly
+    assert np.all((front == 1.0) | flying)
+    assert np.all(out[:, W // 2] == 2.0)               # the back edge has nothing farther behind it
+    rest = np.ones((H, W), bool)
+    rest[:, W // 2 - 1] = False
+    assert np.all(out[rest] == np.where(np.isfinite(z), z, 0)[rest])   # nothing else changed, not the sky's edge
+    again = apply_depth_noise(z, cfg, np.random.default_rng(4), 0.28, 3.0)
+    assert np.array_equal(out, again)
+    off = apply_depth_noise(z, DepthNoiseConfig(rms_coeff=0.0, dropout_prob=0.0, hole_count=0.0,
+                                                edge_dropout_prob=0.0), np.random.default_rng(4), 0.28, 3.0)
+    assert not ((off > 1.0) & (off < 2.0)).any()
+    with pytest.raises(ConfigError, match="flying_pixel_prob"):
+        DepthNoiseConfig(flying_pixel_prob=1.5)
+
+
 def test_random_dropouts_and_holes_are_seeded():
     z = np.full((H, W), 1.5, np.float32)
     cfg = DepthNoiseConfig(rms_coeff=0.0, dropout_prob=0.02, hole_count=4.0, hole_radius_px=10.0,

@@ -190,3 +190,32 @@ def test_cloud_colour_image_and_aligned_depth_agree_through_the_frames(world):
     # Truth: the tree in front of the camera is in the frame's boxes.
     ids = {b.tree_id for b in frame.truth}
     assert tree.id in ids
+
+
+def test_a_distorting_colour_lens_gives_raw_images_boxes_and_camera_info_d(world):
+    """With camera/color_distortion the colour and aligned depth are the raw images of that lens:
+    rectified with camera_info's D they give back the pinhole render; the truth boxes move with them."""
+    from orchard_plumbing.rectify import Rectifier
+    coeffs = [0.14, -0.45, 0.001, -0.002, 0.40]
+    cam = small_camera(noise=DepthNoiseConfig.noiseless())
+    lensed = CameraConfig(depth=cam.depth, color=cam.color, noise=cam.noise, color_distortion=coeffs)
+    tree = world.trees[1]
+    frames = []
+    for camera in (cam, lensed):
+        sim = make_sim(world, camera)
+        sim.drone.set_position([tree.x + 0.9, tree.y - 2.0, 1.2], landed=False)
+        sim.drone.state.yaw = math.pi / 2
+        frames.append((sim, sim.render_frame()))
+    (pin_sim, pin), (raw_sim, raw) = frames
+    info = raw_sim.color_camera_info("camera_color_optical_frame")
+    assert list(info.D) == coeffs and not any(pin_sim.color_camera_info().D)
+    assert not np.array_equal(raw.color, pin.color)
+    back = Rectifier(info).depth(raw.aligned_depth)
+    inner = (slice(40, -40), slice(40, -40))
+    both = (back[inner] > 0) & (pin.aligned_depth[inner] > 0)
+    assert both.mean() > 0.3
+    assert np.mean(np.abs(back[inner][both] - pin.aligned_depth[inner][both]) < 0.02) > 0.95
+    box_pin = {b.tree_id: b for b in pin.truth}[tree.id]
+    box_raw = {b.tree_id: b for b in raw.truth}[tree.id]
+    assert (box_raw.x_min, box_raw.x_max) != (box_pin.x_min, box_pin.x_max)
+    assert abs(box_raw.x_min - box_pin.x_min) < 30 and abs(box_raw.y_max - box_pin.y_max) < 30

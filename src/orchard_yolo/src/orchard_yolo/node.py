@@ -18,6 +18,7 @@ import tf2_ros
 from orchard_msgs.msg import TreeArray, TreeDetection, TreeDetectionArray
 from orchard_plumbing import messages
 from orchard_plumbing.camera import PinholeCamera
+from orchard_plumbing.rectify import StreamRectifier
 from orchard_plumbing.node_params import fail_bad_parameter, read_private_params
 from sensor_msgs.msg import CameraInfo, Image
 
@@ -68,6 +69,8 @@ class YoloDetectorNode:
         self.lock = threading.Lock()
         self.runner, self.model_error, self.last_model_try = None, "not loaded yet", 0.0
         self.intr, self.info_frame = None, None
+        # Raw colour and aligned depth with the lens's distortion (realsense-ros) are rectified into P.
+        self.rectify = StreamRectifier()
         self.depths = StampBuffer(self.depth_buffer)
         self.tree_ids, self.tree_pos, self.trees_frame = None, None, None
         self.warned = set()
@@ -130,11 +133,26 @@ class YoloDetectorNode:
     # -- inputs ------------------------------------------------------------------------------
     def _on_info(self, msg):
         try:
-            self.intr = PinholeCamera.from_camera_info(msg)
-            self.info_frame = msg.header.frame_id
+            intr = PinholeCamera.from_camera_info(msg)
+            self.rectify.update(msg)
+            self.intr, self.info_frame = intr, msg.header.frame_id
             self._ok("info")
         except ValueError as exc:
+            self.intr = None
             self._problem("info", "camera_info unusable: %s" % exc)
+
+    def _rectified(self, image, kind):
+        """The image in the pinhole camera of camera_info's P: rectified where the lens has
+        distortion and the image has camera_info's size (else as it came, with a warning)."""
+        rectifier = self.rectify.rectifier
+        if rectifier is None:
+            return image
+        if image.shape[:2] != (rectifier.height, rectifier.width):
+            self._problem("rectify_size", "%s image %dx%d differs from camera_info %dx%d: not rectified"
+                          % (kind, image.shape[1], image.shape[0], rectifier.width, rectifier.height))
+            return image
+        self._ok("rectify_size")
+        return rectifier.color(image) if kind == "color" else rectifier.depth(image)
 
     def _on_trees(self, msg):
         trees = messages.trees_from_msg(msg)
@@ -145,7 +163,7 @@ class YoloDetectorNode:
 
     def _on_depth(self, msg):
         try:
-            d = rc.depth_to_meters(msg)
+            d = self._rectified(rc.depth_to_meters(msg), "depth")
         except rc.ImageError as exc:
             self._problem("depth_" + exc.kind, "aligned depth ignored: %s" % exc)
             return
@@ -216,7 +234,7 @@ class YoloDetectorNode:
             return
         t0 = time.time()
         try:
-            rgb = rc.image_to_rgb(msg)
+            rgb = self._rectified(rc.image_to_rgb(msg), "color")
         except rc.ImageError as exc:
             self._problem("image_" + exc.kind, "colour image ignored: %s" % exc, "error")
             return
