@@ -199,6 +199,29 @@ def test_a_bag_without_tf_says_its_positions_are_camera_relative(tmp_path):
         assert "relative to a fixed camera" in f.read()
 
 
+@pytest.mark.parametrize("score, says", [(0.15, True), (0.8, False)])
+def test_a_bag_whose_yolo_scores_are_unlike_its_validation_ones_is_flagged(tmp_path, score, says):
+    from orchard_bringup.report.tables import trees_table
+    p = fx.perception()
+    p["source"] = "bag"
+    fx.write_json(str(tmp_path / "perception.json"), p)
+    weights = tmp_path / "mine.pt"
+    fx.write_json(str(tmp_path / "mine.scores.json"), {
+        "images": 100, "detections": 300, "detections_per_image": 3.0, "conf_threshold": 0.1,
+        "score_quantiles": {"0.1": 0.5, "0.5": 0.8, "0.9": 0.95}})
+    frames = [{"stamp": k, "detections": [{"confidence": score}, {"confidence": score}, {"confidence": 0.05}]}
+              for k in range(12)]
+    fx.write_json(str(tmp_path / "playback.json"), {"source": "bag", "config": {"yolo_weights": str(weights)},
+                                                     "detections": {"yolo": frames}})
+    report = write_report(str(tmp_path))
+    prof = report["detector_profile"]
+    assert prof["weights"] == "mine.pt" and prof["run"]["detections_per_image"] == 2.0   # 0.05 < threshold 0.1
+    notes = " ".join(trees_table(report).notes)
+    assert ("unlike those on its validation images" in notes) == says
+    if says:
+        assert "median score of 0.15, below the 10th percentile of its validation scores (0.50" in notes
+
+
 def test_no_input_at_all(tmp_path):
     report = write_report(str(tmp_path))
     assert all(d == {"ran": False, "reason": d["reason"]} for d in report["detection"].values())

@@ -83,6 +83,8 @@ struct GroundConfig {
   int max_iterations = 1000;
   double probability = 0.99;
   int min_inliers = 100;           // fewer: no ground plane, nothing removed
+  double max_tilt_deg = 45.0;      // a plane tilted more from up is no ground (a wall of trees when
+                                   // the ground is out of view): nothing removed, with a warning
   Impl impl = Impl::kPcl;
 };
 

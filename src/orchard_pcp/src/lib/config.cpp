@@ -203,6 +203,8 @@ const std::vector<Entry>& table() {
                             "RANSAC probability of a good sample"));
     t.push_back(intEntry("ground/min_inliers", REF(int, ground.min_inliers), closed(0, 1000000000),
                          "a plane with fewer inliers is not removed"));
+    t.push_back(doubleEntry("ground/max_tilt_deg", REF(double, ground.max_tilt_deg), closed(0.0, 90.0),
+                            "deg, a plane whose normal is farther from up is no ground: nothing removed"));
     t.push_back(choiceEntry<Impl>("ground/impl", REF(Impl, ground.impl), impls,
                                   "pcl = pcl::SACSegmentation; fast = the same RANSAC (PCL's samples, "
                                   "hypotheses and refit) with a vectorized inlier count"));

@@ -273,6 +273,19 @@ void removeGround(const GroundConfig& ground, const Cloud::Ptr& cur, Result& res
                            ? stages::groundPlane(cur, ground, res.up, res.ground_plane, inliers)
                            : stages::groundPlaneFast(cur, ground, res.up, res.ground_plane, inliers);
   if (res.ground_found) {
+    const double tilt =
+        std::acos(std::min(1.0f, std::fabs(res.ground_plane.head<3>().normalized().dot(res.up)))) * 180.0 / M_PI;
+    if (tilt > ground.max_tilt_deg) {
+      std::ostringstream w;
+      w << "the largest plane (" << inliers.size() << " points) is tilted " << static_cast<int>(std::lround(tilt))
+        << " deg from up (ground/max_tilt_deg " << ground.max_tilt_deg
+        << "): no ground in view, nothing removed";
+      log.warn(w.str());
+      res.ground_found = false;
+      inliers.clear();
+    }
+  }
+  if (res.ground_found) {
     stages::splitByIndices(*cur, inliers, *res.objects, *res.ground);
     res.ground_inliers = inliers.size();
   } else {

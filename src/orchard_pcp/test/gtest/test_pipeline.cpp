@@ -284,6 +284,22 @@ TEST(Pipeline, AnImageNarrowerThanTheRoiCutsTreesThatArePartial) {
   EXPECT_TRUE(partial);
 }
 
+TEST(Pipeline, APlaneFarFromUpIsNoGround) {
+  // The ground out of view, a wall of crowns ahead: RANSAC's largest plane is the wall. It is not
+  // removed as ground (the trees in front of it would lose their faces), and the frame says why.
+  test::Scene s;
+  for (float x = -1.0f; x <= 1.0f; x += 0.02f)
+    for (float y = -1.0f; y <= 0.5f; y += 0.02f) s.add(x, y, 2.9f);
+  s.cylinder(kCam, 0.0f, 2.2f, 0.12f, 1.6f, 0.01f);
+  const Result r = Pipeline{Config()}.process(s.cloud);
+  EXPECT_FALSE(r.ground_found);
+  ASSERT_FALSE(r.warnings.empty());
+  EXPECT_NE(r.warnings.back().find("deg from up"), std::string::npos) << r.warnings.back();
+  Config loose;
+  loose.ground.max_tilt_deg = 90.0;   // the paper's RANSAC: any plane is the ground
+  EXPECT_TRUE(Pipeline{loose}.process(s.cloud).ground_found);
+}
+
 TEST(Pipeline, KeepsStageCloudsOnRequest) {
   const test::Scene s = twoTrees();
   const Result r = Pipeline(Config()).process(s.cloud, FrameInfo(), true);

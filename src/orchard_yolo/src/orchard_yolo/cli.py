@@ -106,6 +106,8 @@ def evaluate_main(argv=None):
     _add_dataclass_args(p, DetectorConfig)
     p.add_argument("--limit", type=int, default=None, help="only the first N images")
     p.add_argument("--json", default=None, help="write the results as JSON here")
+    p.add_argument("--profile", default=None, help="write the split's score profile here (shipped beside the "
+                   "weights as NAME.scores.json: the report compares a run's detections with it)")
     p.add_argument("--name", default=None, help="method name in the table (default: the model name)")
     p.add_argument("--quiet", action="store_true")
     args = p.parse_args(argv)
@@ -133,6 +135,11 @@ def evaluate_main(argv=None):
                    data=os.path.abspath(args.data))
         atomic_io.write_json(args.json, out, allow_nan=True)
         print("evaluate: wrote %s" % args.json)
+    if args.profile:
+        profile = dict(res["score_profile"], split=args.split, data=os.path.basename(os.path.abspath(args.data)),
+                       weights=os.path.basename(args.weights), runtime=runtime)
+        atomic_io.write_json(args.profile, profile)
+        print("evaluate: wrote %s" % args.profile)
     return 0
 
 

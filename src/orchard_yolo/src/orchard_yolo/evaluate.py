@@ -18,6 +18,7 @@ import numpy as np
 from .data import YoloDataset, load_image_rgb
 from .detect import DetectorConfig, detect
 from .metrics import IOU_THRESHOLDS, best_f1_threshold, evaluate_detections
+from .score_profile import score_profile
 
 AP_CONF_THRESHOLD = 0.01    # lowest score ranked for AP (PyTorch-YOLOv3's evaluation uses 0.01)
 PAPER_TABLE1 = {            # the paper's table 1: precision, recall (%), layers, parameters, FPS (RTX 3070)
@@ -74,6 +75,7 @@ def evaluate_runner(runner, data, split="test", config=None, limit=None, warmup=
         detect(runner, im, config)
         times.append(time.perf_counter() - t0)
     res = evaluate_detections(dets, gts, config.conf_threshold, IOU_THRESHOLDS)
+    res["score_profile"] = score_profile([d[:, 4] for d in dets], config.conf_threshold)
     thr, f1 = best_f1_threshold(dets, gts, 0.5)
     mean_t = float(np.mean(times)) if times else float("nan")
     res.update(images=len(images), ms_per_image=1000.0 * mean_t, fps=1.0 / mean_t if times else None,

@@ -4,11 +4,12 @@ Rules: a figure that cannot be known is null, never zero; a method that did not 
 {"ran": false, "reason": ...}; the paper's figure sits beside ours under "paper"."""
 import datetime
 import math
+import os
 
 import numpy as np
 
 from . import machine, paper
-from .methods import BOX_METHODS, METHODS, ordered
+from .methods import BOX_METHODS, METHODS, label, ordered
 from .paper import IOU_KEYS
 
 REPORT_VERSION = 1
@@ -333,6 +334,28 @@ def build_camera_pose(playback, mission):
     return {"source": "the mission's tf" if mission else None}
 
 
+def build_detector_profile(playback, perception):
+    """A played bag's YOLO detections against the score profile of the weights' validation split
+    (orchard_yolo.score_profile): {method, weights, run, validation, note}; None without a bag or
+    without a YOLO that ran."""
+    if not playback:
+        return None
+    from orchard_yolo.darknet_cfg import default_weights
+    from orchard_yolo.score_profile import load_profile, out_of_distribution, score_profile
+    ran = [m for m in ("yolov3", "yolov3-tiny") if (((perception or {}).get("methods") or {}).get(m) or {}).get("ran")]
+    if not ran:
+        return None
+    method = ran[0]
+    weights = (playback.get("config") or {}).get("yolo_weights") or default_weights(method)
+    reference = load_profile(weights) if weights else None
+    frames = (playback.get("detections") or {}).get("yolo") or []
+    scores = [[d.get("confidence") for d in f.get("detections") or [] if isinstance(d, dict)]
+              for f in frames if isinstance(f, dict)]
+    run = score_profile(scores, reference["conf_threshold"] if reference else 0.0)
+    return {"method": method, "weights": os.path.basename(weights) if weights else None, "run": run,
+            "validation": reference, "note": out_of_distribution(run, reference, label(method))}
+
+
 def build_report(inputs, now=None):
     """report.json's dict (without the "plots" and "files" keys, which the writer adds)."""
     mission, localisation, perception = inputs.get("mission"), inputs.get("localisation"), inputs.get("perception")
@@ -354,6 +377,7 @@ def build_report(inputs, now=None):
         "dendrometry": {q: build_height(perception, trees, detection, q) for q in ("trunk_diameter", "crown_width")},
         "perception": build_perception_extras(perception),
         "camera_pose": build_camera_pose(inputs.get("playback"), mission),
+        "detector_profile": build_detector_profile(inputs.get("playback"), perception),
         "trees": trees,
         "examples": build_examples(perception),
         "paper": paper.reference(),

@@ -219,6 +219,9 @@ def trees_notes(report, trees):
                  and ((t.get("height") or {}).get("pcp") or {}).get("mean") is None]
     if yolo_only:
         notes.append("Fused heights of trees %s are YOLO's alone: PCP measured no height there." % ", ".join(yolo_only))
+    profile_note = (report.get("detector_profile") or {}).get("note")
+    if profile_note:
+        notes.append(profile_note)
     return notes
 
 
