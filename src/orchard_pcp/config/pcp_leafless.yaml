@@ -4,8 +4,8 @@
 # Format of each comment: (type) what changes and why.
 outliers:
   enabled: false        # (bool) the paper's 50-neighbour, 1-sigma filter (sec. 6) removes the thin top shoots
-                        #   of a bare tree: heights 10-30 cm short; the simulated D435i has no flying pixels for
-                        #   it to remove (turn it back on for real bags that have them)
+                        #   of a bare tree: heights 10-30 cm short; with the simulator's flying pixels
+                        #   (camera/noise/flying_pixel_prob 0.5) the heights stay within 0.6 cm without it
 height:
   reference: plane      # (offset|plane|local) the top above the RANSAC ground plane at the stem instead of the
                         #   extent + 0.30 m (sec. 6): the lowest trunk points are not the ground

@@ -4,8 +4,8 @@
 # Format of each comment: (type) what changes and why.
 outliers:
   enabled: false        # (bool) the paper's 50-neighbour, 1-sigma filter (sec. 6) strips the sparse edge of a
-                        #   leafy crown, its top included: heights 20-40 cm short; the simulated D435i has no
-                        #   flying pixels for it to remove (turn it back on for real bags that have them)
+                        #   leafy crown, its top included: heights 20-40 cm short; with the simulator's flying
+                        #   pixels (camera/noise/flying_pixel_prob 0.5) the heights stay within 1.2 cm without it
 cluster:
   merge_stacked: true   # (bool) the camera sees a leafy crown's front 0.2-0.4 m ahead of the trunk that enters it
                         #   from below: at the paper's 0.10 m (sec. 6) trunk and crown are two clusters, joined here

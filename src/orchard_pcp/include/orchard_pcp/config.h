@@ -121,6 +121,11 @@ struct MeasureConfig {
   double trunk_agreement = 0.10;   // relative: a band this close to the bands' median is the stem
   bool crown = true;
   double stem_depth = 0.30;        // m of the cluster's bottom that locate the stem
+  // Beyond the paper: the stem of a cluster not seen whole (partial, too short or wide, too few
+  // points for a tree) is measured too where its base reaches the ground and its bands are in
+  // view: a close view of a trunk gives a diameter without the tree's height.
+  bool trunk_views = true;
+  int trunk_view_min_points = 60;  // a smaller cluster is noise, not a stem
 };
 
 struct Config {

@@ -53,6 +53,7 @@ struct TreeCluster {
   double width = 0.0;                      // extent across the view, horizontal (m)
   double min_boundary_distance = 0.0;      // closest point to the ROI boundary (m)
   double trunk_diameter = 0.0;             // m, NaN when not measured
+  bool trunk_view = false;                 // trunk_diameter from a view of the stem alone (tree not whole)
   double crown_width = 0.0;                // m, NaN when not measured
   double ground_level = 0.0;               // ground under the stem along the height axis (m), NaN unknown
   Eigen::Vector3f centroid = Eigen::Vector3f::Zero();

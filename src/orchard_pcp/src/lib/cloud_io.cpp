@@ -145,7 +145,7 @@ std::string resultToJson(const Result& r, const std::string& source, const JsonO
   os << in1 << "\"clusters\": [";
   bool first = true;
   for (const auto& c : r.clusters) {
-    if (c.status == ClusterStatus::kTooFewPoints && !opt.all_clusters) {
+    if (c.status == ClusterStatus::kTooFewPoints && !opt.all_clusters && !c.trunk_view) {
       ++small;
       continue;
     }
@@ -153,7 +153,9 @@ std::string resultToJson(const Result& r, const std::string& source, const JsonO
        << statusName(c.status) << "\", \"accepted\": " << (c.status == ClusterStatus::kAccepted ? "true" : "false")
        << ", \"points\": " << c.point_count << ", \"height\": " << num(c.height) << ", \"extent\": " << num(c.extent)
        << ", \"width\": " << num(c.width) << ", \"boundary_distance\": " << num(c.min_boundary_distance)
-       << ", \"trunk_diameter\": " << num(c.trunk_diameter) << ", \"crown_width\": " << num(c.crown_width)
+       << ", \"trunk_diameter\": " << num(c.trunk_diameter)
+       << ", \"trunk_view\": \"" << (c.trunk_view ? "stem" : std::isfinite(c.trunk_diameter) ? "whole" : "none") << "\""
+       << ", \"crown_width\": " << num(c.crown_width)
        << ", \"ground_level\": " << num(c.ground_level) << ", \"distance\": " << num(c.distance)
        << ", \"centroid\": " << vec(c.centroid) << ", \"stem\": " << vec(c.stem) << ", \"min\": " << vec(c.min)
        << ", \"max\": " << vec(c.max) << "}";

@@ -346,6 +346,25 @@ double stemDiameter(const MeasureConfig& measure, const Result& res, const std::
   return kNaN;
 }
 
+// Whether a cluster not seen whole shows its stem where it is measured: the ground under it known,
+// the cluster reaching down to the lowest band, and every point of the bands (trunk_bands of them
+// up the stem) at least boundary_margin inside the ROI (no band cut by the image's edge).
+bool stemInView(const Config& cfg, const Roi& roi, const Cloud& objects, const TreeCluster& tc,
+                const GroundLevel& ground, float h_lo, const TrunkSlice& slice) {
+  if (!ground.known || h_lo > slice.z0) return false;
+  TrunkSlice all = slice;
+  all.z1 += (std::max(1, cfg.measure.trunk_bands) - 1) * 0.5 * cfg.measure.trunk_band;
+  SlicePoint q;
+  int in_bands = 0;
+  for (int i : tc.indices) {
+    const Eigen::Vector3f p = objects[i].getVector3fMap();
+    if (!all.take(p, q)) continue;
+    ++in_bands;
+    if (roi.boundaryDistance(p) < cfg.checks.boundary_margin) return false;
+  }
+  return in_bands >= cfg.measure.trunk_min_points;
+}
+
 }  // namespace
 
 void analyseCluster(const Config& cfg, const Roi& roi, const Cloud& objects, const Result& res, TreeCluster& tc) {
@@ -358,7 +377,10 @@ void analyseCluster(const Config& cfg, const Roi& roi, const Cloud& objects, con
   tc.crown_width = kNaN;
   tc.ground_level = kNaN;
   tc.status = checkStatus(cfg.checks, tc);
-  if (tc.status == ClusterStatus::kTooFewPoints) return;
+  const bool whole = tc.status == ClusterStatus::kAccepted;
+  const bool maybe_stem = !whole && cfg.measure.trunk && cfg.measure.trunk_views &&
+                          tc.point_count >= static_cast<std::size_t>(cfg.measure.trunk_view_min_points);
+  if (tc.status == ClusterStatus::kTooFewPoints && !maybe_stem) return;
 
   const Eigen::Vector3f stem_h = stemAxis(objects, tc.indices, u, span.h_lo, cfg.measure.stem_depth);
   const GroundLevel ground = groundUnderStem(cfg.height, res, u, stem_h, span.h_lo);
@@ -368,13 +390,16 @@ void analyseCluster(const Config& cfg, const Roi& roi, const Cloud& objects, con
   if (cfg.height.reference != HeightReference::kOffset && ground.known) tc.height = span.h_hi - ground.level;
 
   const float stem_a = stem_h.dot(across);
-  // The stem's silhouette costs a pass over the frame's raw points: only for the trees kept.
-  if (cfg.measure.trunk && tc.status == ClusterStatus::kAccepted) {
-    const double z0 = ground.level + cfg.measure.trunk_height - 0.5 * cfg.measure.trunk_band;
-    const TrunkSlice slice{u, across, u.cross(across).normalized(), z0, z0 + cfg.measure.trunk_band};
+  // The stem's silhouette costs a pass over the frame's raw points: only for the trees kept and
+  // the stems seen alone.
+  const double z0 = ground.level + cfg.measure.trunk_height - 0.5 * cfg.measure.trunk_band;
+  const TrunkSlice slice{u, across, u.cross(across).normalized(), z0, z0 + cfg.measure.trunk_band};
+  if (cfg.measure.trunk && (whole || (maybe_stem && stemInView(cfg, roi, objects, tc, ground, span.h_lo, slice)))) {
     const float margin = cfg.voxel.enabled ? static_cast<float>(cfg.voxel.leaf_size) : 0.0f;
     tc.trunk_diameter = stemDiameter(cfg.measure, res, tc.indices, slice, stem_a, stem_h.dot(slice.view), margin);
+    tc.trunk_view = !whole && std::isfinite(tc.trunk_diameter);
   }
+  if (!whole && tc.status == ClusterStatus::kTooFewPoints) return;
   // Crown width: twice the widest reach across the view from the stem axis.
   if (cfg.measure.crown) tc.crown_width = 2.0 * std::max(span.a_hi - stem_a, stem_a - span.a_lo);
 }

@@ -261,6 +261,10 @@ const std::vector<Entry>& table() {
     t.push_back(boolEntry("measure/crown", REF(bool, measure.crown), "estimate the crown width"));
     t.push_back(doubleEntry("measure/stem_depth", REF(double, measure.stem_depth), leftOpen(0.0, 2.0),
                             "m, the bottom of the cluster that locates the stem"));
+    t.push_back(boolEntry("measure/trunk_views", REF(bool, measure.trunk_views),
+                          "also the stem of a cluster not seen whole, where its base and bands are in view"));
+    t.push_back(intEntry("measure/trunk_view_min_points", REF(int, measure.trunk_view_min_points),
+                         closed(1, 1000000000), "points a cluster needs to be measured as a stem alone"));
     return t;
   }();
   return entries;

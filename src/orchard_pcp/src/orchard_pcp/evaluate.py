@@ -48,6 +48,7 @@ class FrameScore:
     full_in_roi: int = 0
     full_in_image: int = 0
     detections: list = field(default_factory=list)   # (tree id or -1, height, verdict)
+    stem_views: list = field(default_factory=list)   # stems measured alone: tree, diameter, purity
 
 
 def read_cluster_points(path):
@@ -109,6 +110,8 @@ def score_frame(record, clusters_json, points, ids, owner, cfg):
     labels, rows = label_points(points, owner, intr)
     matched = set()
     for c in clusters_json:
+        if c.get("trunk_view") == "stem":
+            score.stem_views.append(_stem_view(c, labels[ids == c["id"]]))
         if not c["accepted"]:
             continue
         sel = ids == c["id"]
@@ -138,6 +141,37 @@ def score_frame(record, clusters_json, points, ids, owner, cfg):
                                      trunk_diameter=c.get("trunk_diameter"), crown_width=c.get("crown_width")))
     score.fn = len(in_roi - matched)
     return score
+
+
+def _stem_view(cluster, lab):
+    """A stem measured alone (a tree not seen whole): the tree most of its labelled points see."""
+    known = lab[lab >= 0]
+    tree, purity = -1, 0.0
+    if len(known):
+        trees, counts = np.unique(known, return_counts=True)
+        k = int(np.argmax(counts))
+        tree, purity = int(trees[k]), counts[k] / float(len(known))
+    return dict(tree=tree, purity=round(purity, 3), trunk_diameter=cluster.get("trunk_diameter"),
+                points=cluster["points"])
+
+
+def stem_view_errors(frames, truth, min_purity=0.8, min_views=2):
+    """Trunk diameter error of the stems measured alone, per tree (the mean of its views, trees
+    with at least min_views views of purity >= min_purity)."""
+    per_tree = {}
+    for f in frames:
+        for v in f.stem_views:
+            d = v.get("trunk_diameter")
+            if v["tree"] >= 0 and v["purity"] >= min_purity and d is not None and np.isfinite(d):
+                per_tree.setdefault(v["tree"], []).append(d)
+    errs = np.array([np.mean(v) - truth[t] for t, v in per_tree.items()
+                     if len(v) >= min_views and t in truth and np.isfinite(truth[t])])
+    views = sum(len(f.stem_views) for f in frames)
+    if not len(errs):
+        return dict(trees=0, views=views)
+    return dict(trees=int(len(errs)), views=views, mean_error_cm=float(100 * np.mean(np.abs(errs))),
+                std_cm=float(100 * np.std(np.abs(errs), ddof=1)) if len(errs) > 1 else float("nan"),
+                bias_cm=float(100 * np.mean(errs)))
 
 
 def find_cli():
@@ -250,6 +284,8 @@ def summarise(frames, truth_height, seen, truth_trees=None):
             frames, "trunk_diameter", {t: v["trunk_diameter"] for t, v in truth_trees.items()}, seen)
         out["crown_width"] = _dimension_errors(
             frames, "crown_width", {t: v["crown_width"] for t, v in truth_trees.items()}, seen)
+        out["trunk_diameter_stem_views"] = stem_view_errors(
+            frames, {t: v["trunk_diameter"] for t, v in truth_trees.items()})
     return out
 
 

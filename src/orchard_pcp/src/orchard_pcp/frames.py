@@ -46,6 +46,7 @@ class FramesConfig:
     height: int = 720
     noise: bool = True              # D435i depth noise model of orchard_sim
     noise_seed: int = 7
+    flying_pixel_prob: float = 0.0  # with noise: flying pixels at depth edges (orchard_sim's model)
     world_overrides: dict = field(default_factory=dict)   # any other WorldConfig key
 
     def world_config(self):
@@ -87,7 +88,8 @@ def camera_setup(cfg):
     from orchard_sim.depth_noise import DepthNoiseConfig
     hfov, vfov = D435I_FOV_DEG.get(("depth", cfg.width, cfg.height), (87.0, 58.0))
     cam = CameraConfig(depth=StreamConfig(cfg.width, cfg.height, hfov, vfov, 15.0),
-                       noise=DepthNoiseConfig() if cfg.noise else DepthNoiseConfig.noiseless())
+                       noise=(DepthNoiseConfig(flying_pixel_prob=cfg.flying_pixel_prob) if cfg.noise
+                              else DepthNoiseConfig.noiseless()))
     return cam
 
 

@@ -122,14 +122,15 @@ bool depthToCloud(const sensor_msgs::Image& depth, const sensor_msgs::CameraInfo
 }
 
 orchard_msgs::TreeDetectionArray toDetections(const Result& result, const std_msgs::Header& header,
-                                              double processing_time, const Eigen::Isometry3d* T) {
+                                              double processing_time, const Eigen::Isometry3d* T, bool trunk_views) {
   orchard_msgs::TreeDetectionArray msg;
   msg.header = header;
   msg.processing_time = processing_time;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   auto finite = [nan](double v) { return std::isfinite(v) ? v : nan; };
   for (const auto& c : result.clusters) {
-    if (c.status != ClusterStatus::kAccepted) continue;
+    const bool stem_only = trunk_views && c.trunk_view;
+    if (c.status != ClusterStatus::kAccepted && !stem_only) continue;
     orchard_msgs::TreeDetection d;
     d.method = orchard_msgs::TreeDetection::METHOD_PCP;
     d.confidence = 1.0f;
@@ -138,8 +139,8 @@ orchard_msgs::TreeDetectionArray toDetections(const Result& result, const std_ms
     d.position.x = p.x();
     d.position.y = p.y();
     d.position.z = p.z();
-    d.height = finite(c.height);
-    d.width = finite(c.crown_width);
+    d.height = stem_only ? nan : finite(c.height);
+    d.width = stem_only ? nan : finite(c.crown_width);
     d.trunk_diameter = finite(c.trunk_diameter);
     d.distance = finite(c.distance);
     d.point_count = static_cast<std::uint32_t>(c.point_count);

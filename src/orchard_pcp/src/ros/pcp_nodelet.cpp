@@ -214,11 +214,11 @@ void PcpNodelet::process(const Cloud& cloud, const std_msgs::Header& header, dou
   ++processed_;
   const double seconds =
       (convert_ms + std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count()) / 1000.0;
-  detections_pub_.publish(conversions::toDetections(result, header, seconds));
+  detections_pub_.publish(conversions::toDetections(result, header, seconds, nullptr, opt_.publish_trunk_views));
   if (have_tf && detections_map_pub_) {
     std_msgs::Header mh = header;
     mh.frame_id = opt_.map_frame;
-    detections_map_pub_.publish(conversions::toDetections(result, mh, seconds, &T_map_cloud));
+    detections_map_pub_.publish(conversions::toDetections(result, mh, seconds, &T_map_cloud, opt_.publish_trunk_views));
   }
   const std::size_t min_points = static_cast<std::size_t>(pipeline_->config().checks.min_points);
   if (markers_pub_.getNumSubscribers() > 0)

@@ -43,6 +43,7 @@ void readOptions(const orchard_plumbing::ParamReader& in, NodeOptions& o) {
   in.read("input", &o.input);
   in.read("map_frame", &o.map_frame);
   in.read("publish_map_detections", &o.publish_map_detections);
+  in.read("publish_trunk_views", &o.publish_trunk_views);
   in.read("gravity_from_tf", &o.gravity_from_tf);
   in.read("tf_timeout", &o.tf_timeout);
   in.read("queue_size", &o.queue_size);

@@ -147,11 +147,12 @@ TEST(Pipeline, GravityAxisMeasuresTrueHeightWithATiltedCamera) {
   // with the tilted one; along gravity it is right again.
   Config paper;
   paper.roi.half_angle_y_deg = 50.0;
-  const auto level = accepted(Pipeline(paper).process(twoTrees().cloud));
-  const auto tilted = accepted(Pipeline(paper).process(s.cloud));
+  // The Results stay alive: accepted() points into them.
+  const Result r_level = Pipeline(paper).process(twoTrees().cloud), r_tilted = Pipeline(paper).process(s.cloud);
   paper.height.axis = HeightAxis::kGravity;
   paper.height.pitch_deg = pitch;
-  const auto fixed = accepted(Pipeline(paper).process(s.cloud));
+  const Result r_fixed = Pipeline(paper).process(s.cloud);
+  const auto level = accepted(r_level), tilted = accepted(r_tilted), fixed = accepted(r_fixed);
   ASSERT_EQ(level.size(), 2u);
   ASSERT_EQ(tilted.size(), 2u);
   ASSERT_EQ(fixed.size(), 2u);
@@ -274,7 +275,8 @@ TEST(Pipeline, AnImageNarrowerThanTheRoiCutsTreesThatArePartial) {
   EXPECT_FALSE(imageExtent(test::rayCastStem(kCam, 0.1f, 2.2f, 0.03f, 1.7f, 6.0f, false)).known);  // unorganized
   Config c;
   c.height.reference = HeightReference::kPlane;
-  const auto whole = accepted(Pipeline{c}.process(organizedColumn(58.0)));
+  const Result seen = Pipeline{c}.process(organizedColumn(58.0));
+  const auto whole = accepted(seen);
   ASSERT_EQ(whole.size(), 1u);
   EXPECT_NEAR(whole[0]->height, 2.4, 0.08);   // voxel and MLS round the top
   const Result cut = Pipeline{c}.process(organizedColumn(42.0));
@@ -298,6 +300,31 @@ TEST(Pipeline, APlaneFarFromUpIsNoGround) {
   Config loose;
   loose.ground.max_tilt_deg = 90.0;   // the paper's RANSAC: any plane is the ground
   EXPECT_TRUE(Pipeline{loose}.process(s.cloud).ground_found);
+}
+
+TEST(Pipeline, AStemSeenCloseWithoutItsCrownIsMeasuredAsAStemView) {
+  // A 6 cm stem 1.2 m from a camera 0.6 m high: the stem leaves the view at the top, so the tree is
+  // not whole (no height), but its base and the bands from 0.3 m up are in view: the diameter is
+  // measured, marked as a stem view. Flying pixels at its edges as a real D435i gives them.
+  const Cloud cloud = test::rayCastStem(0.6f, 0.1f, 1.2f, 0.03f, 2.5f, 6.0f, true);
+  for (const Config& base : {Config(), Config::fast()}) {
+    const Result r = Pipeline{base}.process(cloud);
+    EXPECT_TRUE(accepted(r).empty());
+    const TreeCluster* stem = nullptr;
+    for (const TreeCluster& tc : r.clusters)
+      if (tc.trunk_view) stem = &tc;
+    ASSERT_NE(stem, nullptr);
+    EXPECT_NEAR(stem->trunk_diameter, 0.06, 0.005);
+    Config off = base;
+    off.measure.trunk_views = false;
+    for (const TreeCluster& tc : Pipeline{off}.process(cloud).clusters) {
+      EXPECT_FALSE(tc.trunk_view);
+      EXPECT_TRUE(std::isnan(tc.trunk_diameter));
+    }
+  }
+  // A stem whose base is out of view (the camera looks over it) gives no stem view.
+  const Cloud high = test::rayCastStem(2.2f, 0.1f, 1.2f, 0.03f, 2.5f, 6.0f, true);
+  for (const TreeCluster& tc : Pipeline{Config()}.process(high).clusters) EXPECT_FALSE(tc.trunk_view);
 }
 
 TEST(Pipeline, KeepsStageCloudsOnRequest) {

@@ -82,3 +82,19 @@ def test_summary_heights_over_trees_seen_twice():
     assert h["trees_detected"] == 2
     assert abs(h["mean_error_cm"] - 0.5 * (30.0 + 10.0)) < 1e-6   # tree 1: mean 2.3 vs 2.0; tree 2: 1.4 vs 1.5
     assert abs(h["bias_cm"] - 0.5 * (30.0 - 10.0)) < 1e-6
+
+
+def test_stems_seen_alone_are_scored_by_the_tree_they_see_and_not_as_detections():
+    owner = np.full((80, 100), -100, np.int16)
+    owner[0:80, 30:45] = 1                       # tree 1 cut by the image: not full
+    rec = dict(name="f", intrinsics=INTR, trees=[box(1, 30, 45, 0, 80, full=False)])
+    stem = points_on(np.repeat(np.arange(40, 80), 3), np.tile(np.arange(36, 39), 40))
+    ids = np.zeros(len(stem), int)
+    cfg = ev.MatchConfig(roi_half_angle_x_deg=45.0, roi_half_angle_y_deg=45.0)
+    clusters = [dict(id=0, accepted=False, height=1.0, points=len(stem), trunk_view="stem", trunk_diameter=0.07)]
+    frames = [ev.score_frame(dict(rec, name="f%d" % k), clusters, stem, ids, owner, cfg) for k in range(2)]
+    assert (frames[0].tp, frames[0].fp, frames[0].fn) == (0, 0, 0)
+    assert frames[0].stem_views == [dict(tree=1, purity=1.0, trunk_diameter=0.07, points=len(stem))]
+    err = ev.stem_view_errors(frames, {1: 0.06})
+    assert err["trees"] == 1 and err["views"] == 2 and abs(err["bias_cm"] - 1.0) < 1e-9
+    assert ev.stem_view_errors(frames[:1], {1: 0.06}) == dict(trees=0, views=1)   # one view: not scored

@@ -35,10 +35,12 @@ bool depthToCloud(const sensor_msgs::Image& depth, const sensor_msgs::CameraInfo
 // Accepted clusters as orchard_msgs/TreeDetection (method "pcp", confidence 1, position = stem at
 // ground level, height, width = crown width, trunk diameter, distance, point count, tree_id -1).
 // With T_target_cloud, positions are transformed into the target frame (header.frame_id must
-// then be the target frame's name).
+// then be the target frame's name). With trunk_views, also the stems measured alone
+// (TreeCluster::trunk_view): height and width NaN, only the trunk diameter.
 orchard_msgs::TreeDetectionArray toDetections(const Result& result, const std_msgs::Header& header,
                                               double processing_time,
-                                              const Eigen::Isometry3d* T_target_cloud = nullptr);
+                                              const Eigen::Isometry3d* T_target_cloud = nullptr,
+                                              bool trunk_views = false);
 
 // Boxes of the accepted (green) and rejected (grey, with the reason) clusters of >= min_points,
 // and a label with the height; the first marker deletes the previous frame's.

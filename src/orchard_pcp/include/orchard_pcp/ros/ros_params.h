@@ -17,6 +17,7 @@ struct NodeOptions {
   std::string input = "cloud";        // cloud: subscribe `points`; depth: `depth` + `camera_info`
   std::string map_frame = "map";      // frame of detections_map and of gravity (REP-105)
   bool publish_map_detections = true; // also publish detections_map when tf allows
+  bool publish_trunk_views = false;   // also publish stems measured alone (height NaN, trunk diameter)
   bool gravity_from_tf = true;        // height/axis gravity: world up from tf (else height/pitch_deg)
   double tf_timeout = 0.05;           // s to wait for a transform
   int queue_size = 1;                 // input queue (1: always the newest frame)
