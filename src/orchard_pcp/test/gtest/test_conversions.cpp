@@ -187,6 +187,15 @@ TEST(Detections, AcceptedClustersOnlyInTheTargetFrame) {
   EXPECT_NEAR(msg.detections[0].position.x, 10.5, 1e-6);
   const auto markers = conversions::toMarkers(r, h, 250, 1.0);
   EXPECT_EQ(markers.markers.size(), 1u + 2u * 2u);  // clear + (box, label) per cluster
+  // A stem measured alone goes out only on request, with its diameter and no height or width.
+  r.clusters[1].trunk_view = true;
+  r.clusters[1].trunk_diameter = 0.07;
+  EXPECT_EQ(conversions::toDetections(r, h, 0.05).detections.size(), 1u);
+  msg = conversions::toDetections(r, h, 0.05, nullptr, true);
+  ASSERT_EQ(msg.detections.size(), 2u);
+  EXPECT_TRUE(std::isnan(msg.detections[1].height));
+  EXPECT_TRUE(std::isnan(msg.detections[1].width));
+  EXPECT_DOUBLE_EQ(msg.detections[1].trunk_diameter, 0.07);
 }
 
 TEST(DebugClouds, RoundTrip) {
