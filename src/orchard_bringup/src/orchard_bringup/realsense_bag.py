@@ -19,6 +19,7 @@ import os
 import numpy as np
 
 from orchard_plumbing import atomic_io
+from orchard_plumbing.images import image_msg, image_to_array, to_depth_image_mm
 from orchard_plumbing.yaml_file import YamlFileError, read_yaml
 
 COLOR_TOPIC = "/camera/color/image_raw"
@@ -28,7 +29,6 @@ ALIGNED_INFO_TOPIC = "/camera/aligned_depth_to_color/camera_info"
 COLOR_FRAME = "camera_color_optical_frame"
 COLOR_EXTS = (".png", ".jpg", ".jpeg")
 DEPTH_EXTS = (".png", ".npy")
-MAX_DEPTH_M = 65.535   # 16UC1 mm holds no more
 
 
 class FramesError(ValueError):
@@ -141,8 +141,7 @@ def read_depth_mm(path, depth_scale):
         if depth_scale == 0.001:
             return raw
         m = raw.astype(np.float64) * depth_scale
-    m = np.where(np.isfinite(m) & (m > 0), m, 0.0)
-    return np.round(np.minimum(m, MAX_DEPTH_M) * 1000.0).astype(np.uint16)
+    return to_depth_image_mm(m)
 
 
 # --- frames -> bag --------------------------------------------------------------------------------
@@ -161,11 +160,8 @@ def _static_tf(stamp):
 
 
 def _image(pixels, encoding, stamp, seq):
-    from sensor_msgs.msg import Image
-    msg = Image(height=pixels.shape[0], width=pixels.shape[1], encoding=encoding, is_bigendian=0,
-                step=pixels.shape[1] * pixels.dtype.itemsize * (3 if pixels.ndim == 3 else 1),
-                data=np.ascontiguousarray(pixels).tobytes())
-    msg.header.stamp, msg.header.frame_id, msg.header.seq = stamp, COLOR_FRAME, seq
+    msg = image_msg(pixels, encoding, COLOR_FRAME, stamp)
+    msg.header.seq = seq
     return msg
 
 
@@ -211,18 +207,10 @@ def _pixels(msg):
             return decode(msg.format, msg.data)
         except DecodeError as exc:
             raise FramesError(str(exc)) from None
-    dtype = {"rgb8": np.uint8, "bgr8": np.uint8, "mono8": np.uint8, "16UC1": np.uint16, "mono16": np.uint16,
-             "32FC1": np.float32}.get(msg.encoding)
-    if dtype is None:
-        raise FramesError("image encoding %r is not one of rgb8, bgr8, mono8, 16UC1, mono16, 32FC1" % msg.encoding)
-    channels = 3 if msg.encoding in ("rgb8", "bgr8") else 1
-    row = msg.width * channels * np.dtype(dtype).itemsize
-    if msg.step < row or len(msg.data) < msg.step * msg.height:
-        raise FramesError("a %dx%d %s image with step %d and %d bytes of data" % (
-            msg.width, msg.height, msg.encoding, msg.step, len(msg.data)))
-    flat = np.frombuffer(bytes(msg.data), np.uint8)[:msg.step * msg.height].reshape(msg.height, msg.step)
-    img = flat[:, :row].copy().view(dtype)
-    return (img.reshape(msg.height, msg.width, channels) if channels == 3 else img), msg.encoding
+    try:
+        return image_to_array(msg), msg.encoding
+    except ValueError as exc:
+        raise FramesError(str(exc)) from None
 
 
 def _bgr(pixels, encoding):
@@ -265,8 +253,7 @@ def bag_to_frames(bag_path, out, color_topic=COLOR_TOPIC, depth_topic=ALIGNED_TO
             color, enc = _pixels(msg)
             d, d_enc = _pixels(depth[j][1])
             if d_enc == "32FC1":
-                d = np.round(np.minimum(np.where(np.isfinite(d) & (d > 0), d, 0.0), MAX_DEPTH_M) * 1000.0)
-                d = d.astype(np.uint16)
+                d = to_depth_image_mm(d)
             atomic_io.write_with(os.path.join(out, "color", name + ".png"),
                                  lambda tmp: cv2.imwrite(tmp, _bgr(color, enc)))
             atomic_io.write_with(os.path.join(out, "depth", name + ".png"), lambda tmp: cv2.imwrite(tmp, d))

@@ -63,6 +63,11 @@ def quaternion_from_yaw(yaw):
     return tuple(float(v) for v in tft.quaternion_about_axis(float(yaw), (0.0, 0.0, 1.0)))
 
 
+def quaternion_from_rpy(roll, pitch, yaw=0.0):
+    """(x, y, z, w) of Rz(yaw) Ry(pitch) Rx(roll) (REP-103 roll, pitch, yaw; rad)."""
+    return tuple(float(v) for v in tft.quaternion_from_euler(float(roll), float(pitch), float(yaw), axes="sxyz"))
+
+
 def to_frame(T_frame_other, point):
     """(3,) coordinates in the frame of a point of the other frame; NaN when the point or the
     transform is unknown (None)."""

@@ -35,13 +35,19 @@ std::size_t filesIn(const std::string& folder)
   }
   return n;
 }
+// A folder of the test's own under the temp dir, and the map file in it.
+std::string mapInFolder(const std::string& name, std::string* folder)
+{
+  *folder = testing::TempDir() + name;
+  ::mkdir(folder->c_str(), 0755);
+  return *folder + "/map.bt";
+}
 }  // namespace
 
 TEST(AtomicFile, WritesAndReplacesWhole)
 {
-  const std::string folder = testing::TempDir() + "atomic_file_ok";
-  ::mkdir(folder.c_str(), 0755);
-  const std::string path = folder + "/map.bt";
+  std::string folder;
+  const std::string path = mapInFolder("atomic_file_ok", &folder);
   std::string error;
   ASSERT_TRUE(writeFileAtomic(path, "first", &error)) << error;
   ASSERT_TRUE(writeFileAtomic(path, std::string(100000, 'x'), &error)) << error;
@@ -66,9 +72,8 @@ TEST(AtomicFile, RefusesDevicesFoldersAndLinks)
 
 TEST(AtomicFile, AFailedWriteKeepsTheOldFileAndLeavesNoTemp)
 {
-  const std::string folder = testing::TempDir() + "atomic_file_full";
-  ::mkdir(folder.c_str(), 0755);
-  const std::string path = folder + "/map.bt";
+  std::string folder;
+  const std::string path = mapInFolder("atomic_file_full", &folder);
   std::string error;
   ASSERT_TRUE(writeFileAtomic(path, "the good map", &error)) << error;
   // A file size limit stands in for a full disk: write() fails with EFBIG past 4 kB.

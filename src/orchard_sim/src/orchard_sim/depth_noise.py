@@ -13,6 +13,7 @@ from functools import lru_cache
 import cv2
 import numpy as np
 from orchard_plumbing.camera import depth_to_points
+from orchard_plumbing.images import to_depth_image_mm  # noqa: F401  (the simulator's depth images)
 
 from orchard_plumbing.params import check_int, check_range, dataclass_from_dict
 
@@ -205,14 +206,6 @@ def apply_depth_noise(z_true, cfg, rng, depth_min, depth_max):
             cv2.ellipse(mask, centre, axes, float(rng.uniform(0.0, 180.0)), 0.0, 360.0, 1, -1)
         out[mask != 0] = 0.0
     return out
-
-
-def to_depth_image_mm(z):
-    """uint16 depth image in mm (realsense-ros 16UC1), 0 where invalid (0, NaN, inf)."""
-    z = np.asarray(z, dtype=np.float32)
-    ok = np.isfinite(z) & (z > 0)
-    mm = np.rint(np.where(ok, z, 0.0) * 1000.0)
-    return np.clip(mm, 0, 65535).astype(np.uint16)
 
 
 def depth_to_cloud(z, intr):

@@ -9,39 +9,11 @@ import numpy as np
 from geometry_msgs.msg import Point, Pose, Quaternion, Vector3
 from nav_msgs.msg import Odometry
 from orchard_plumbing import messages
+from orchard_plumbing.images import image_msg, image_to_array  # noqa: F401  (the node's conversions)
 from orchard_msgs.msg import FrameTruth, TreeBox
-from sensor_msgs.msg import Image, PointCloud2, PointField
+from sensor_msgs.msg import PointCloud2, PointField
 from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker, MarkerArray
-
-
-def image_msg(array, encoding, frame_id, stamp):
-    """sensor_msgs/Image from an (H, W) or (H, W, C) array (rgb8, 16UC1, 32FC1)."""
-    array = np.ascontiguousarray(array)
-    msg = Image()
-    msg.header = Header(stamp=stamp, frame_id=frame_id)
-    msg.height, msg.width = array.shape[:2]
-    msg.encoding = encoding
-    msg.is_bigendian = 0
-    msg.step = array.strides[0]
-    msg.data = array.tobytes()
-    return msg
-
-
-def image_to_array(msg):
-    """(H, W[, C]) numpy view of an rgb8 / bgr8 / mono8 / 16UC1 / 32FC1 image message."""
-    dtypes = {"rgb8": (np.uint8, 3), "bgr8": (np.uint8, 3), "mono8": (np.uint8, 1),
-              "16UC1": (np.uint16, 1), "mono16": (np.uint16, 1), "32FC1": (np.float32, 1)}
-    if msg.encoding not in dtypes:
-        raise ValueError("unsupported image encoding '%s'" % msg.encoding)
-    dtype, channels = dtypes[msg.encoding]
-    itemsize = np.dtype(dtype).itemsize
-    if msg.step < msg.width * channels * itemsize or len(msg.data) < msg.step * msg.height:
-        raise ValueError("image data size %d does not match %dx%d step %d"
-                         % (len(msg.data), msg.width, msg.height, msg.step))
-    rows = np.frombuffer(msg.data, dtype=np.uint8, count=msg.step * msg.height).reshape(msg.height, msg.step)
-    flat = rows[:, :msg.width * channels * itemsize].copy().view(dtype)
-    return flat.reshape(msg.height, msg.width, channels) if channels > 1 else flat.reshape(msg.height, msg.width)
 
 
 _CLOUD_FIELDS = [PointField("x", 0, PointField.FLOAT32, 1), PointField("y", 4, PointField.FLOAT32, 1),

@@ -10,6 +10,8 @@ realsense-ros' zero-offset optical rotation (z forward, x right, y down).
 """
 import math
 
+from orchard_plumbing.transforms import quaternion_from_rpy
+
 # camera_link (x forward, y left, z up) -> *_optical_frame (z forward, x right, y down), (x, y, z, w).
 OPTICAL_ROTATION = (-0.5, 0.5, -0.5, 0.5)
 
@@ -20,9 +22,7 @@ def fixed_camera_transform(pitch_deg, height, roll_deg=0.0):
         raise ValueError("camera_pitch %.1f deg is outside [-90, 90]" % pitch_deg)
     if not 0.0 <= height <= 100.0:
         raise ValueError("camera_height %.2f m is outside [0, 100]" % height)
-    sy, cy = math.sin(0.5 * math.radians(pitch_deg)), math.cos(0.5 * math.radians(pitch_deg))
-    sx, cx = math.sin(0.5 * math.radians(roll_deg)), math.cos(0.5 * math.radians(roll_deg))
-    return (0.0, 0.0, float(height)), (cy * sx, sy * cx, -sy * sx, cy * cx)
+    return (0.0, 0.0, float(height)), quaternion_from_rpy(math.radians(roll_deg), math.radians(pitch_deg))
 
 
 def camera_attitude(info, gravity, camera_pitch):

@@ -50,7 +50,8 @@ def _system_state():
 
 def _reachable(node, timeout=1.0):
     """Whether node's process answers (getPid): a node that crashed (SIGKILL, a segfault) stays
-    registered with the master, its publications and services too, but answers nothing."""
+    registered with the master, its publications and services too, but answers nothing. Not
+    rosnode.rosnode_ping: it prints to stderr and leaves the process-wide socket timeout at 3 s."""
     import socket
     import xmlrpc.client
     import rosgraph
