@@ -14,9 +14,10 @@ import subprocess
 import sys
 import time
 
-import cpuinfo
-
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
+sys.path.insert(0, os.path.join(ROOT, "src", "orchard_plumbing", "src"))
+
+from orchard_plumbing.cpu import detect_cpu  # noqa: E402
 
 
 def discover():
@@ -27,10 +28,6 @@ def discover():
     return found
 
 
-def cpu_model():
-    return cpuinfo.get_cpu_info().get("brand_raw") or platform.processor() or "unknown CPU"
-
-
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--filter", default="", help="run only benchmarks whose path contains this")
@@ -38,7 +35,7 @@ def main():
     python = os.path.join(ROOT, ".venv", "bin", "python")
     if not os.path.exists(python):
         python = sys.executable
-    print("[bench] machine: %s, %d cores, %s" % (cpu_model(), os.cpu_count(), platform.platform()))
+    print("[bench] machine: %s, %d cores, %s" % (detect_cpu().describe(), os.cpu_count(), platform.platform()))
     failed = []
     for kind, path in discover():
         if args.filter not in path:

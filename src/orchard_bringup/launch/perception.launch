@@ -16,7 +16,7 @@
        doc="YAML overriding some orchard_pcp parameters (default: the season's orchard configuration; empty: the paper's)"/>
   <arg name="yolo_model" default="yolov3-tiny" doc="yolov3-tiny | yolov3"/>
   <arg name="yolo_weights" default="" doc="empty: the package's trained weights for yolo_model"/>
-  <arg name="yolo_runtime" default="onnxruntime" doc="onnxruntime | onnxruntime-int8 | torch"/>
+  <arg name="yolo_runtime" default="auto" doc="auto (int8 where this CPU computes it exactly and fast: VNNI / AMX / ARM dot product; else fp32, named in the log) | onnxruntime | onnxruntime-int8 | torch"/>
   <arg name="trees" default="/trees/map" doc="mapped trees the detections are matched to"/>
   <arg name="map_frame" default="map"/>
   <arg name="fusion" default="true" doc="run tree_fusion"/>

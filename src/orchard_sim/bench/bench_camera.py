@@ -24,7 +24,7 @@ import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "src"))
 
-import cpuinfo  # noqa: E402
+from orchard_plumbing.cpu import cpu_name  # noqa: E402
 import numpy as np  # noqa: E402
 
 from orchard_plumbing.transforms import invert  # noqa: E402
@@ -85,7 +85,7 @@ def main():
     t = world.trees[len(world.trees) // 2]
     pose = (t.x, t.y + 2.0, 1.5, -math.pi / 2, 0.1)      # 2 m from a middle-row tree, gimbal 0.1 rad down
     print("CPU: %s (one core of %d; rasteriser loops: %s); %s" % (
-        cpuinfo.get_cpu_info().get("brand_raw") or platform.processor(), os.cpu_count(), native.isa(),
+        cpu_name(), os.cpu_count(), native.isa(),
         platform.platform()))
     print("world: %d trees, %d triangles; set-up: rasteriser %.2f s (mesh chunks + sun depth map), "
           "Embree %.2f s" % (len(world.trees), m.n_triangles, raster_setup, raycast_setup))

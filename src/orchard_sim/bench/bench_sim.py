@@ -16,14 +16,13 @@ Everything runs on one core of this process; the machine's core count is printed
 import argparse
 import math
 import os
-import platform
 import sys
 import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "src"))
 
 import numpy as np  # noqa: E402
-import cpuinfo  # noqa: E402
+from orchard_plumbing.cpu import cpu_name  # noqa: E402
 
 from orchard_sim import mesh, orchard  # noqa: E402
 from orchard_sim.camera_model import CameraConfig  # noqa: E402
@@ -32,10 +31,6 @@ from orchard_sim.goal import FlyToGoal  # noqa: E402
 from orchard_sim.sim_config import SimConfig  # noqa: E402
 from orchard_sim.simulator import Simulator  # noqa: E402
 from orchard_sim.world_config import WorldConfig  # noqa: E402
-
-
-def cpu_model():
-    return cpuinfo.get_cpu_info().get("brand_raw") or platform.processor() or "unknown CPU"
 
 
 def median_s(fn, repeat):
@@ -116,7 +111,7 @@ def main():
     except AttributeError:
         usable = os.cpu_count()
     print("machine: %s, %d cores (%d usable by this process), load average %.2f; the simulator core runs on "
-          "one core" % (cpu_model(), os.cpu_count(), usable, os.getloadavg()[0]), flush=True)
+          "one core" % (cpu_name(), os.cpu_count(), usable, os.getloadavg()[0]), flush=True)
     bench_world(WorldConfig(), repeat=5)
     bench_world(WorldConfig(rows=10, trees_per_row=30), repeat=3)
 

@@ -4,9 +4,10 @@
 Batch 1, 2 threads, measured side by side in one run. Baseline: a plain PyTorch eval-mode forward
 of the same network (batch norm not folded, fp32). Runtimes: PyTorch with batch norm folded,
 ONNX Runtime fp32 (folded; the default path of detect / the node / evaluate), ONNX Runtime int8
-(static quantization, QDQ, calibrated on training images when a dataset is found, else on
-synthetic images, which changes only its accuracy, not its speed). The issue's target: the
-default path at least 2x the baseline.
+(static quantization, QDQ, 7-bit weights: the same integers on every CPU; and 8-bit, exact only with
+VNNI / AMX / on ARM; calibrated on training images when a dataset is found, else on synthetic
+images, which changes only their accuracy, not their speed), and the runtime that `auto` picks for
+this CPU (named with the CPU's features). Target: the default path at least 2x the baseline.
 
 Options: --models yolov3-tiny,yolov3  --runs N  --data DIR (calibration images)  --no-int8
 """
@@ -24,7 +25,7 @@ sys.path.insert(0, os.path.join(HERE, "..", "src"))
 import torch  # noqa: E402
 
 from orchard_yolo.detect import DetectorConfig, detect  # noqa: E402
-from orchard_yolo.evaluate import cpu_name  # noqa: E402
+from orchard_yolo.cpu_features import choose_runtime, detect_cpu  # noqa: E402
 from orchard_yolo.export import OnnxRunner, export_onnx, fold_batchnorm, quantize_int8  # noqa: E402
 from orchard_yolo.model import build_model, load_model  # noqa: E402
 from orchard_yolo.darknet_cfg import default_weights  # noqa: E402
@@ -75,12 +76,14 @@ def bench_model(name, runs, data, int8, tmp):
     note = ""
     if int8:
         calib, note = calibration(data, 16 if name == "yolov3" else 32)
-        q_path = os.path.join(tmp, name + ".int8.onnx")
-        t0 = time.time()
-        quantize_int8(onnx_path, q_path, calib)
-        note += ", quantized in %.0f s" % (time.time() - t0)
-        q = OnnxRunner(q_path, threads=THREADS)
-        rows.append(("onnxruntime int8 (static, QDQ)", timed(lambda: q.predict(xn), runs)))
+        for bits in (7, 8):
+            q_path = os.path.join(tmp, "%s.int8_%d.onnx" % (name, bits))
+            t0 = time.time()
+            quantize_int8(onnx_path, q_path, calib, weight_bits=bits)
+            note += ", %d-bit quantized in %.0f s" % (bits, time.time() - t0)
+            q = OnnxRunner(q_path, threads=THREADS)
+            rows.append(("onnxruntime int8, %d-bit weights%s" % (bits, "" if bits == 7 else " (needs VNNI)"),
+                         timed(lambda: q.predict(xn), runs)))
     print("\n%s (%s weights, %d parameters), 416x416, batch 1, %d threads" % (
         name, "shipped" if weights else "random", model.summary()["parameters"], THREADS))
     print("  %-42s %9s %7s %9s" % ("runtime", "ms/image", "FPS", "vs base"))
@@ -101,7 +104,9 @@ def main():
     p.add_argument("--no-int8", action="store_true")
     args = p.parse_args()
     torch.set_num_threads(THREADS)
-    print("[bench_inference] %s, torch %s, %d threads" % (cpu_name(), torch.__version__, THREADS))
+    cpu = detect_cpu()
+    print("[bench_inference] %s, torch %s, %d threads" % (cpu.describe(), torch.__version__, THREADS))
+    print("[bench_inference] runtime auto picks here: %s (%s)" % choose_runtime(cpu, 7))
     with tempfile.TemporaryDirectory() as tmp:
         for name in args.models.split(","):
             runs = args.runs or (20 if name == "yolov3-tiny" else 5)

@@ -5,8 +5,11 @@
 model: yolov3-tiny          # (str) yolov3-tiny | yolov3: the network (sec. 7) and the published method name
 weights: ""                 # (str) .pt checkpoint, Darknet .weights or .onnx; "" = the package's
                             #   weights/<model>_orchard.pt (trained on the simulator's orchard, README)
-runtime: onnxruntime        # (str) onnxruntime (fp32, batch norm folded; default CPU path) | onnxruntime-int8 | torch
-int8_model: ""              # (str) int8 .onnx for runtime onnxruntime-int8 (`rosrun orchard_yolo export --int8`)
+runtime: auto               # (str) auto (onnxruntime-int8 where this CPU runs it exactly and clearly faster: x86 VNNI / AMX,
+                            #   ARM dot product; else onnxruntime; the choice and why in the log) | onnxruntime (fp32,
+                            #   batch norm folded) | onnxruntime-int8 | torch
+int8_model: ""              # (str) int8 .onnx (`rosrun orchard_yolo export --int8`); "" = quantized at start-up from the
+                            #   int8 calibration beside the weights (NAME.int8.json), when there is one
 threads: 2                  # (int, >= 1) CPU threads of the runtime
 map_frame: map              # (str) frame of /trees/map when its header has none (REP-105)
 use_depth: true             # (bool) subscribe to the aligned depth (stem-depth height; distance without a map)

@@ -1,10 +1,10 @@
 <?xml version="1.0"?>
 <!-- YOLOv3 / YOLOv3-tiny tree detection on the camera stream (orchard_yolo README, node yolo_detector).
-     roslaunch orchard_yolo yolo_detector.launch [model:=yolov3-tiny|yolov3] [weights:=FILE] [runtime:=onnxruntime] -->
+     roslaunch orchard_yolo yolo_detector.launch [model:=yolov3-tiny|yolov3] [weights:=FILE] [runtime:=auto] -->
 <launch>
   <arg name="model" default="yolov3-tiny"/>
   <arg name="weights" default=""/>                 <!-- "" = weights/<model>_orchard.pt of this package -->
-  <arg name="runtime" default="onnxruntime"/>      <!-- onnxruntime | onnxruntime-int8 | torch -->
+  <arg name="runtime" default="auto"/>      <!-- auto | onnxruntime | onnxruntime-int8 | torch -->
   <arg name="config" default="$(find orchard_yolo)/config/yolo_detector.yaml"/>
   <arg name="camera" default="camera"/>            <!-- realsense-ros namespace of the colour / depth topics -->
   <arg name="trees" default="/trees/map"/>

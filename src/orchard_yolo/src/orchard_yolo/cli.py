@@ -8,6 +8,7 @@ import argparse
 import json
 import os
 import sys
+import tempfile
 from dataclasses import fields
 
 from orchard_plumbing import atomic_io
@@ -88,8 +89,10 @@ def _runner_args(p):
     p.add_argument("--model", default=None, help="model name (%s) or cfg path; default: the cfg stored in "
                    "the checkpoint" % " | ".join(MODEL_NAMES))
     p.add_argument("--weights", required=True, help=".pt checkpoint, Darknet .weights or exported .onnx")
-    p.add_argument("--runtime", default=None, help="onnxruntime (default) | onnxruntime-int8 | torch")
-    p.add_argument("--int8", default=None, help="int8 .onnx for --runtime onnxruntime-int8 (orchard_yolo export --int8)")
+    p.add_argument("--runtime", default="auto", help="auto (default: the fastest exact runtime for this CPU, "
+                   "named in the output) | onnxruntime (fp32) | onnxruntime-int8 | torch")
+    p.add_argument("--int8", default=None, help="int8 .onnx for onnxruntime-int8 (orchard_yolo export --int8; "
+                   "default: quantized at start-up from NAME.int8.json beside the weights)")
     p.add_argument("--threads", type=int, default=2, help="CPU threads (2)")
 
 
@@ -114,9 +117,13 @@ def evaluate_main(argv=None):
     try:
         det_cfg = detector_config_from_yaml(args.config)
         _overlay(det_cfg, vars(args)).validate()
-        runtime = args.runtime or "onnxruntime"
-        runner, model = make_runner(args.weights, args.model, runtime, args.threads, det_cfg.img_size, args.int8)
+        runner, model = make_runner(args.weights, args.model, args.runtime, args.threads, det_cfg.img_size,
+                                    args.int8)
         runner.threads = args.threads
+        runtime = runner.runtime
+        print("evaluate: runtime %s (%s) on %s" % (runtime, runner.runtime_reason, runner.cpu.describe()))
+        if runner.runtime_warning:
+            print("evaluate: warning: %s" % runner.runtime_warning, file=sys.stderr)
         summary = model.summary() if model is not None else _onnx_summary(args)
         res = evaluate_runner(runner, args.data, args.split, det_cfg, args.limit, progress=not args.quiet)
     except (DetectorConfigError, ValueError, OSError) as exc:
@@ -162,16 +169,27 @@ def detector_config_from_yaml(path=None):
 def export_main(argv=None):
     from .checkpoint import save_model
     from .darknet_weights import write_darknet_weights
-    from .export import export_onnx, quantize_int8
+    from .export import INT8_WEIGHT_BITS, export_onnx, int8_calibration_path
     from .model import load_model
     p = argparse.ArgumentParser(prog="export", description="Convert weights: ONNX (batch norm folded), int8 "
-                                "ONNX (static quantization), Darknet .weights, compact fp16 / int8 checkpoint.")
+                                "ONNX (static quantization), int8 calibration, Darknet .weights, compact fp16 / "
+                                "int8 checkpoint.")
     p.add_argument("--model", default=None, help="model name or cfg (default: the checkpoint's)")
     p.add_argument("--weights", required=True, help=".pt checkpoint or Darknet .weights")
     p.add_argument("--onnx", help="write the fp32 ONNX model here")
-    p.add_argument("--int8", help="write the int8 ONNX model here (needs --data for calibration)")
-    p.add_argument("--data", help="dataset folder: training images calibrate the int8 model")
-    p.add_argument("--calibration-images", type=int, default=64, help="images for int8 calibration (64)")
+    p.add_argument("--int8", help="write the int8 ONNX model here (ranges from --data, --calibration, or "
+                   "NAME.int8.json beside the weights)")
+    p.add_argument("--int8-bits", type=int, default=INT8_WEIGHT_BITS, choices=(7, 8),
+                   help="int8 weight bits: 7 (default) computes the same integers on every CPU; 8 is exact "
+                   "only with VNNI, AMX or on ARM (it loses boxes on x86 CPUs without VNNI)")
+    p.add_argument("--write-calibration", metavar="OUT.json",
+                   help="write the activations' ranges over --data here (an int8 calibration: the node and "
+                   "evaluate quantize from NAME.int8.json beside the weights at start-up)")
+    p.add_argument("--calibration", metavar="FILE.json", help="int8 calibration to quantize --int8 from")
+    p.add_argument("--data", action="append", help="dataset folder, .data file or image list whose training "
+                   "images calibrate int8; repeat it to calibrate over several worlds and seasons")
+    p.add_argument("--calibration-images", type=int, default=64,
+                   help="calibration images, spread evenly over the --data sets (64)")
     p.add_argument("--darknet", help="write a Darknet .weights file here")
     p.add_argument("--compact", help="write a compact orchard_yolo checkpoint here (see --dtype)")
     p.add_argument("--dtype", default="fp16", help="fp16 (default) | int8 | fp32, for --compact")
@@ -179,25 +197,20 @@ def export_main(argv=None):
     p.add_argument("--img-size", type=int, default=None, help="ONNX input size (default: yolo_detector.yaml detector/img_size)")
     args = p.parse_args(argv)
     try:
-        for target in (args.onnx, args.int8, args.darknet, args.compact):
+        for target in (args.onnx, args.int8, args.write_calibration, args.darknet, args.compact):
             if target:   # a device, FIFO, folder or link is refused before any model is loaded
                 atomic_io.check_target(target)
+        if args.write_calibration and not args.data:
+            raise ValueError("--write-calibration needs --data DIR (training images for calibration)")
         model = load_model(args.model, args.weights)
         img = args.img_size or detector_config_from_yaml().img_size
-        fp32 = args.onnx
-        if args.onnx or args.int8:
-            fp32 = args.onnx or args.int8 + ".fp32.onnx"
-            export_onnx(model, fp32, img)
-            print("export: %s (fp32, batch norm folded, %dx%d)" % (fp32, img, img))
-        if args.int8:
-            if not args.data:
-                raise ValueError("--int8 needs --data DIR (training images for calibration)")
-            calib = calibration_batches(args.data, args.calibration_images, img)
-            _, excluded = quantize_int8(fp32, args.int8, calib)
-            print("export: %s (int8, %d calibration images; float heads: %s)" % (args.int8, len(calib),
-                                                                               ", ".join(excluded) or "none"))
-            if not args.onnx:
-                os.unlink(fp32)
+        if args.onnx or args.int8 or args.write_calibration:
+            with tempfile.TemporaryDirectory(prefix="orchard_yolo_export_") as tmp:
+                fp32 = args.onnx or os.path.join(tmp, "fp32.onnx")
+                export_onnx(model, fp32, img)
+                if args.onnx:
+                    print("export: %s (fp32, batch norm folded, %dx%d)" % (fp32, img, img))
+                _export_int8(args, fp32, img, int8_calibration_path(args.weights))
         if args.darknet:
             write_darknet_weights(model, args.darknet)
             print("export: %s (Darknet .weights, header 0.2.0)" % args.darknet)
@@ -214,13 +227,40 @@ def export_main(argv=None):
     return 0
 
 
+def _export_int8(args, fp32, img, beside):
+    """export's --write-calibration and --int8 on an exported fp32 model."""
+    from .export import quantize_int8, write_int8_calibration
+    calib = calibration_batches(args.data, args.calibration_images, img) if args.data else None
+    if args.write_calibration:
+        write_int8_calibration(fp32, args.write_calibration, calib, args.weights, source=", ".join(os.path.basename(os.path.normpath(d)) for d in args.data))
+        print("export: %s (int8 calibration: the activations' ranges over %d images of %s)"
+              % (args.write_calibration, len(calib), ", ".join(args.data)))
+    if not args.int8:
+        return
+    ranges_file = None
+    if calib is None:
+        ranges_file = args.calibration or (beside if os.path.isfile(beside) else None)
+        if ranges_file is None:
+            raise ValueError("--int8 needs --data DIR (training images for calibration), --calibration FILE, "
+                             "or an int8 calibration beside the weights (%s)" % beside)
+    _, excluded = quantize_int8(fp32, args.int8, calib, weight_bits=args.int8_bits, calibration_file=ranges_file)
+    print("export: %s (int8, %d-bit weights, ranges from %s; kept in float: %s)"
+          % (args.int8, args.int8_bits, ranges_file or "%d calibration images" % len(calib),
+             ", ".join(excluded) or "none"))
+
+
 def calibration_batches(data, n, img_size):
-    """n evenly spaced training images as (1, 3, S, S) float32 batches."""
+    """n training images spread evenly over the datasets ``data`` (one or a list) as (1, 3, S, S)
+    float32 batches."""
     import numpy as np
     from .data import YoloDataset
-    ds = YoloDataset(data, "train", img_size)
-    idx = np.linspace(0, len(ds) - 1, min(n, len(ds))).astype(int)
-    return [ds[i][0][None] for i in idx]
+    sets = [YoloDataset(d, "train", img_size) for d in ([data] if isinstance(data, str) else data)]
+    per = [n // len(sets) + (1 if i < n % len(sets) else 0) for i in range(len(sets))]
+    out = []
+    for ds, k in zip(sets, per):
+        idx = np.linspace(0, len(ds) - 1, min(k, len(ds))).astype(int)
+        out += [ds[i][0][None] for i in idx]
+    return out
 
 
 # --- info ----------------------------------------------------------------------------------------

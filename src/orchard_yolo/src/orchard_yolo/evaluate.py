@@ -9,11 +9,10 @@ network, decoding, NMS). Precision and recall are counted at the detector's conf
 plus AP); ``report_entry`` is the ``detection.<method>`` block of the mission's report.json.
 """
 import os
-import platform
 import time
 
-import cpuinfo
 import numpy as np
+from orchard_plumbing.cpu import cpu_name
 
 from .data import YoloDataset, load_image_rgb
 from .detect import DetectorConfig, detect
@@ -27,10 +26,6 @@ PAPER_TABLE1 = {            # the paper's table 1: precision, recall (%), layers
     "yolov3-tiny": {"iou_0.25": (76.55, 80.39), "iou_0.50": (52.86, 63.99), "iou_0.75": (3.31, 14.15),
                     "layers": 23, "parameters": 8.6e6, "fps": 104.2},
 }
-
-
-def cpu_name():
-    return cpuinfo.get_cpu_info().get("brand_raw") or platform.processor() or "unknown CPU"
 
 
 def ground_truth_boxes(labels, width, height):

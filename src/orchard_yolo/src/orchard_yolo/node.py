@@ -123,7 +123,10 @@ class YoloDetectorNode:
             runner, _ = make_runner(self.weights, cfg, self.runtime, self.threads, self.det_cfg.img_size,
                                     self.int8_model or None)
             self.runner, self.model_error = runner, None
-            rospy.loginfo("[yolo_detector] loaded %s (%s)" % (self.weights, self.runtime))
+            rospy.loginfo("[yolo_detector] loaded %s: runtime %s (%s) on %s"
+                          % (self.weights, runner.runtime, runner.runtime_reason, runner.cpu.describe()))
+            if runner.runtime_warning:
+                rospy.logwarn("[yolo_detector] " + runner.runtime_warning)
         except Exception as exc:  # any failure: report, keep running
             self.runner = None
             self.model_error = "%s: %s" % (type(exc).__name__, exc)

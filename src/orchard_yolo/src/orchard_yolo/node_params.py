@@ -5,15 +5,15 @@ from dataclasses import dataclass
 
 from orchard_plumbing.params import param
 
-RUNTIMES = ("onnxruntime", "onnxruntime-int8", "torch")
+from .cpu_features import RUNTIMES
 
 
 @dataclass
 class YoloNodeParams:
     model: str = param("yolov3-tiny", "yolov3-tiny | yolov3: the network and the published method name")
     weights: str = param("", ".pt, Darknet .weights or .onnx; '' = the package's weights/<model>_orchard.pt")
-    runtime: str = param("onnxruntime", "inference runtime", choices=RUNTIMES)
-    int8_model: str = param("", "int8 .onnx for runtime onnxruntime-int8")
+    runtime: str = param("auto", "inference runtime; auto: the fastest exact one for this CPU", choices=RUNTIMES)
+    int8_model: str = param("", "int8 .onnx; '' = quantized at start-up from the weights' NAME.int8.json")
     threads: int = param(2, "CPU threads of the runtime", low=1)
     map_frame: str = param("map", "frame of /trees/map when its header has none")
     use_depth: bool = param(True, "subscribe to the aligned depth")

@@ -26,6 +26,7 @@ from dataclasses import asdict, dataclass, field, fields
 import numpy as np
 import torch
 from orchard_plumbing import atomic_io
+from orchard_plumbing.cpu import detect_cpu
 
 from . import checkpoint as ckpt_io
 from .data import Augment, YoloDataset, collate
@@ -123,18 +124,8 @@ class TrainConfig:
         return cfg
 
 
-def cpu_has_bf16():
-    """True when /proc/cpuinfo lists AMX-BF16 or AVX512-BF16 (bf16 autocast is then ~2-3x faster here)."""
-    try:
-        with open("/proc/cpuinfo") as f:
-            flags = f.read()
-    except OSError:
-        return False
-    return " amx_bf16" in flags or " avx512_bf16" in flags
-
-
 def use_bf16(cfg):
-    return cfg.precision == "bf16" or (cfg.precision == "auto" and cpu_has_bf16())
+    return cfg.precision == "bf16" or (cfg.precision == "auto" and detect_cpu().has_bf16)
 
 
 def lr_at(cfg, epoch_float):

@@ -82,7 +82,7 @@ def test_int8_quantization_runs(tiny, tmp_path):
     export_onnx(tiny, fp32, SIZE)
     calib = [np.random.default_rng(k).random((1, 3, SIZE, SIZE), dtype=np.float32) for k in range(2)]
     out, excluded = quantize_int8(fp32, str(tmp_path / "m.int8.onnx"), calib)
-    assert len(excluded) == 2                       # the two head convolutions stay float
+    assert len(excluded) == 3                       # the first and the two head convolutions stay float
     pred = OnnxRunner(out, threads=2).predict(calib[0])
     assert pred.shape == (1, 3 * (4 * 4 + 8 * 8), 6) and np.all(np.isfinite(pred))
     assert (tmp_path / "m.int8.onnx").stat().st_size < 0.4 * (tmp_path / "m.onnx").stat().st_size

@@ -7,23 +7,12 @@ PCP and YOLO frames' times (it needs both). A method that did not run is ``{"ran
 "reason": ...}``, never zeros. NaN is written as null (JSON has no NaN).
 """
 import math
-import platform
 
 from orchard_plumbing import atomic_io
+from orchard_plumbing.cpu import cpu_name
 from .height_table import height_table
 
 YOLO_MODELS = ("yolov3-tiny", "yolov3")
-
-
-def cpu_name():
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown CPU"
 
 
 def clean(x):
