@@ -11,6 +11,8 @@ runtime: auto               # (str) auto (onnxruntime-int8 where this CPU runs i
 int8_model: ""              # (str) int8 .onnx (`rosrun orchard_yolo export --int8`); "" = quantized at start-up from the
                             #   int8 calibration beside the weights (NAME.int8.json), when there is one
 threads: 2                  # (int, >= 1) CPU threads of the runtime
+maxpool_padding: darknet    # (str) darknet | zeros: yolov3-tiny's stride-1 maxpool edge; zeros for a model trained
+                            #   with PyTorch-YOLOv3 (with detector/resize_mode: pytorchyolo), README
 map_frame: map              # (str) frame of /trees/map when its header has none (REP-105)
 use_depth: true             # (bool) subscribe to the aligned depth (stem-depth height; distance without a map)
 depth_max_age: 0.1          # (float, s) max stamp difference between a colour image and the depth used with it
@@ -38,7 +40,8 @@ detector:                   # orchard_yolo.detect.DetectorConfig
                             #   model (12 epochs from scratch, objectness trained toward the IoU) finds 14 %.
   nms_threshold: 0.4        # (float, (0, 1]) IoU above which a lower-scored overlapping box is dropped
   max_detections: 100       # (int, >= 1) per image, after NMS
-  resize_mode: stretch      # (str) stretch: resize to 416x416 as the dataset does (sec. 5) | letterbox
+  resize_mode: stretch      # (str) stretch: resize to 416x416 as the dataset does (sec. 5) | letterbox |
+                            #   pytorchyolo (black borders to a square, nearest: PyTorch-YOLOv3's detect_image)
 
 height:                     # orchard_yolo.height.HeightConfig (sec. 8.1: height from the box and the distance)
   stem_x_min: 0.4           # (float, [0, 1]) stem region: fraction of the box width from its left edge ...

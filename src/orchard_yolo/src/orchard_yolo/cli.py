@@ -94,6 +94,8 @@ def _runner_args(p):
     p.add_argument("--int8", default=None, help="int8 .onnx for onnxruntime-int8 (orchard_yolo export --int8; "
                    "default: quantized at start-up from NAME.int8.json beside the weights)")
     p.add_argument("--threads", type=int, default=2, help="CPU threads (2)")
+    p.add_argument("--maxpool-padding", default="darknet", choices=("darknet", "zeros"),
+                   help="stride-1 maxpool edge: darknet (default) | zeros (a model trained with PyTorch-YOLOv3)")
 
 
 def evaluate_main(argv=None):
@@ -118,7 +120,7 @@ def evaluate_main(argv=None):
         det_cfg = detector_config_from_yaml(args.config)
         _overlay(det_cfg, vars(args)).validate()
         runner, model = make_runner(args.weights, args.model, args.runtime, args.threads, det_cfg.img_size,
-                                    args.int8)
+                                    args.int8, maxpool_padding=args.maxpool_padding)
         runner.threads = args.threads
         runtime = runner.runtime
         print("evaluate: runtime %s (%s) on %s" % (runtime, runner.runtime_reason, runner.cpu.describe()))
@@ -195,6 +197,8 @@ def export_main(argv=None):
     p.add_argument("--dtype", default="fp16", help="fp16 (default) | int8 | fp32, for --compact")
     p.add_argument("--meta", help="JSON file merged into the compact checkpoint's meta (provenance)")
     p.add_argument("--img-size", type=int, default=None, help="ONNX input size (default: yolo_detector.yaml detector/img_size)")
+    p.add_argument("--maxpool-padding", default="darknet", choices=("darknet", "zeros"),
+                   help="stride-1 maxpool edge of the ONNX models: darknet (default) | zeros (a PyTorch-YOLOv3 model)")
     args = p.parse_args(argv)
     try:
         for target in (args.onnx, args.int8, args.write_calibration, args.darknet, args.compact):
@@ -202,7 +206,7 @@ def export_main(argv=None):
                 atomic_io.check_target(target)
         if args.write_calibration and not args.data:
             raise ValueError("--write-calibration needs --data DIR (training images for calibration)")
-        model = load_model(args.model, args.weights)
+        model = load_model(args.model, args.weights, maxpool_padding=args.maxpool_padding)
         img = args.img_size or detector_config_from_yaml().img_size
         if args.onnx or args.int8 or args.write_calibration:
             with tempfile.TemporaryDirectory(prefix="orchard_yolo_export_") as tmp:

@@ -10,7 +10,9 @@ the same values (a unit test keeps the YAML equal to this class).
 Resizing: the dataset (orchard_sim make_dataset, the paper's section 5) *stretches* each 1280x720
 frame to 416x416, so the detector does the same by default (``resize_mode: stretch``) and sees
 trees with the proportions it was trained on; ``letterbox`` (aspect kept, grey borders, as
-Darknet's and PyTorch-YOLOv3's detectors do) is available for models trained that way.
+Darknet's detector does) is available for models trained that way, and ``pytorchyolo`` (padded to a
+square with black, centred, then nearest-neighbour resized: PyTorch-YOLOv3's ``detect_image``, to
+the pixel) for models trained with PyTorch-YOLOv3.
 """
 from dataclasses import asdict, dataclass
 
@@ -20,7 +22,7 @@ from orchard_plumbing.params import dataclass_from_dict
 
 from .boxes import postprocess
 
-RESIZE_MODES = ("stretch", "letterbox")
+RESIZE_MODES = ("stretch", "letterbox", "pytorchyolo")
 LETTERBOX_GREY = 114
 
 
@@ -35,7 +37,7 @@ class DetectorConfig:
     conf_threshold: float = 0.1     # score = objectness x class score kept as a detection (README: chosen on validation)
     nms_threshold: float = 0.4      # IoU above which a lower-scored box of the same class is suppressed
     max_detections: int = 100       # per image, after NMS
-    resize_mode: str = "stretch"    # stretch (as the dataset) | letterbox
+    resize_mode: str = "stretch"    # stretch (as the dataset) | letterbox | pytorchyolo
 
     def validate(self):
         if not (isinstance(self.img_size, (int, np.integer)) and 32 <= self.img_size <= 4096
@@ -91,10 +93,33 @@ def preprocess(image, img_size, resize_mode="stretch"):
         px, py = (img_size - nw) // 2, (img_size - nh) // 2
         out[py:py + nh, px:px + nw] = resized
         tr = Transform(nw / float(w), nh / float(h), float(px), float(py), w, h)
+    elif resize_mode == "pytorchyolo":
+        out, tr = _pad_square_nearest(image, img_size)
     else:
         raise ValueError("resize_mode %r: one of %s" % (resize_mode, ", ".join(RESIZE_MODES)))
     chw = np.ascontiguousarray(out.transpose(2, 0, 1), dtype=np.float32) / 255.0
     return chw, tr
+
+
+def _nearest_indices(n_in, n_out):
+    """PyTorch's ``interpolate(mode="nearest")`` source indices: floor(i * in / out) in float32."""
+    if n_in == n_out:
+        return np.arange(n_out)
+    scale = np.float32(n_in) / np.float32(n_out)
+    return np.minimum(np.floor(np.arange(n_out, dtype=np.float32) * scale).astype(np.int64), n_in - 1)
+
+
+def _pad_square_nearest(image, img_size):
+    """PyTorch-YOLOv3's input: black borders to a square (imgaug's PadToAspectRatio, centred: the
+    smaller half before), then nearest-neighbour to img_size."""
+    h, w = image.shape[:2]
+    side = max(w, h)
+    top, left = (side - h) // 2, (side - w) // 2
+    square = np.zeros((side, side, 3), dtype=np.uint8)
+    square[top:top + h, left:left + w] = image
+    idx = _nearest_indices(side, img_size)
+    s = img_size / float(side)
+    return square[idx][:, idx], Transform(s, s, left * s, top * s, w, h)
 
 
 def unmap_boxes(det, tr):

@@ -255,13 +255,15 @@ def _int8_runner_from_calibration(model, calibration_file, threads, img_size, we
     return OnnxRunner(data, threads, "onnxruntime-int8")
 
 
-def make_runner(weights, cfg=None, runtime="auto", threads=2, img_size=416, int8_path=None, cpu=None):
+def make_runner(weights, cfg=None, runtime="auto", threads=2, img_size=416, int8_path=None, cpu=None,
+                maxpool_padding="darknet"):
     """(runner, model or None) for a weights file (.pt checkpoint, Darknet .weights, or .onnx).
 
     runtime: auto (the default: cpu_features.choose_runtime for this CPU), onnxruntime (fp32,
     folded), onnxruntime-int8 (``int8_path``, or the int8 calibration NAME.int8.json beside the
     weights, quantized at start-up), torch (the reference). The runner's ``runtime`` is the one
-    chosen, ``runtime_reason`` why, ``cpu`` the CpuFeatures. Raises ValueError subclasses / OSError."""
+    chosen, ``runtime_reason`` why, ``cpu`` the CpuFeatures. ``maxpool_padding``: load_model's (zeros
+    for a model trained with PyTorch-YOLOv3). Raises ValueError subclasses / OSError."""
     from .cpu_features import choose_runtime, detect_cpu
     if runtime not in RUNTIMES:
         raise ValueError("runtime %r: one of %s" % (runtime, ", ".join(RUNTIMES)))
@@ -276,7 +278,7 @@ def make_runner(weights, cfg=None, runtime="auto", threads=2, img_size=416, int8
         runner.runtime = "onnxruntime-int8" if bits else "onnxruntime"
         return _explained(runner, cpu, "an .onnx file runs as it is", bits), None
     from .model import load_model
-    model = load_model(cfg, weights)
+    model = load_model(cfg, weights, maxpool_padding=maxpool_padding)
     if runtime == "torch":
         torch.set_num_threads(int(threads) if threads else torch.get_num_threads())
         from .detect import TorchRunner

@@ -24,18 +24,36 @@ BN_EPS = 1e-5          # Darknet's batch-norm epsilon (.000001 in the source; Py
 BN_MOMENTUM = 0.1      # PyTorch convention (= Darknet's .99 running average with 1 - 0.99 ~ 0.01; 0.1 for short runs)
 
 
-class MaxPoolDarknet(nn.Module):
-    """Darknet's maxpool: a stride-1 pool keeps the size, padding right/bottom (max over valid cells)."""
+MAXPOOL_PADDINGS = ("darknet", "zeros")
 
-    def __init__(self, size, stride):
+
+class MaxPoolDarknet(nn.Module):
+    """Darknet's maxpool: a stride-1 pool keeps the size, padding right/bottom (max over valid cells).
+
+    ``padding = "zeros"`` pads with zeros instead, as PyTorch-YOLOv3 does (``nn.ZeroPad2d((0, 1,
+    0, 1))``): in the last row and column a negative activation then reads 0 (yolov3-tiny's
+    logits up to 0.185 apart there); set it for a model trained with PyTorch-YOLOv3."""
+
+    def __init__(self, size, stride, padding="darknet"):
         super().__init__()
-        self.size, self.stride = size, stride
+        self.size, self.stride, self.padding = size, stride, padding
 
     def forward(self, x):
         if self.stride == 1 and self.size > 1:
+            pad = (0, self.size - 1, 0, self.size - 1)
             # Darknet takes the max over the cells inside the image: replicating the edge is the same.
-            x = F.pad(x, (0, self.size - 1, 0, self.size - 1), mode="replicate")
+            x = F.pad(x, pad, mode="replicate") if self.padding == "darknet" else F.pad(x, pad, value=0.0)
         return F.max_pool2d(x, self.size, self.stride)
+
+
+def set_maxpool_padding(model, padding):
+    """Every stride-1 maxpool of ``model`` pads as ``padding`` (darknet | zeros); returns the model."""
+    if padding not in MAXPOOL_PADDINGS:
+        raise ValueError("maxpool padding %r: one of %s" % (padding, ", ".join(MAXPOOL_PADDINGS)))
+    for m in model.modules():
+        if isinstance(m, MaxPoolDarknet):
+            m.padding = padding
+    return model
 
 
 class Upsample(nn.Module):
@@ -218,13 +236,16 @@ def _model_name(cfg):
     return base[:-4] if base.endswith(".cfg") else base
 
 
-def load_model(cfg=None, weights=None, device="cpu"):
+def load_model(cfg=None, weights=None, device="cpu", maxpool_padding="darknet"):
     """The detector: a Darknet module in eval mode.
 
     cfg: model name or cfg path; None takes the cfg stored in an orchard_yolo checkpoint.
     weights: None (random), a Darknet ``.weights`` file, or an orchard_yolo ``.pt`` checkpoint
-    (loaded with ``torch.load(weights_only=True)``). Raises ValueError subclasses with a message.
+    (loaded with ``torch.load(weights_only=True)``). maxpool_padding: darknet | zeros (a model
+    trained with PyTorch-YOLOv3). Raises ValueError subclasses with a message.
     """
+    if maxpool_padding not in MAXPOOL_PADDINGS:
+        raise ValueError("maxpool padding %r: one of %s" % (maxpool_padding, ", ".join(MAXPOOL_PADDINGS)))
     from . import checkpoint, darknet_weights
     if weights is not None and str(weights).endswith(".weights"):
         if cfg is None:
@@ -237,7 +258,7 @@ def load_model(cfg=None, weights=None, device="cpu"):
         if cfg is None:
             raise CfgError("load_model: give a cfg, a weights file, or both")
         model = build_model(cfg)
-    return model.to(device).eval()
+    return set_maxpool_padding(model, maxpool_padding).to(device).eval()
 
 
 # re-exported for convenience

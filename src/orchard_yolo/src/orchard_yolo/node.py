@@ -48,6 +48,7 @@ class YoloDetectorNode:
         self.runtime = p.runtime
         self.int8_model = p.int8_model
         self.threads = p.threads
+        self.maxpool_padding = p.maxpool_padding
         self.map_frame = p.map_frame
         self.use_depth = p.use_depth
         self.depth_max_age = p.depth_max_age
@@ -121,7 +122,7 @@ class YoloDetectorNode:
             if str(self.weights).endswith(".weights"):
                 cfg = self.model_name
             runner, _ = make_runner(self.weights, cfg, self.runtime, self.threads, self.det_cfg.img_size,
-                                    self.int8_model or None)
+                                    self.int8_model or None, maxpool_padding=self.maxpool_padding)
             self.runner, self.model_error = runner, None
             rospy.loginfo("[yolo_detector] loaded %s: runtime %s (%s) on %s"
                           % (self.weights, runner.runtime, runner.runtime_reason, runner.cpu.describe()))

@@ -15,6 +15,8 @@ class YoloNodeParams:
     runtime: str = param("auto", "inference runtime; auto: the fastest exact one for this CPU", choices=RUNTIMES)
     int8_model: str = param("", "int8 .onnx; '' = quantized at start-up from the weights' NAME.int8.json")
     threads: int = param(2, "CPU threads of the runtime", low=1)
+    maxpool_padding: str = param("darknet", "stride-1 maxpool edge: darknet | zeros (a PyTorch-YOLOv3 model)",
+                                 choices=("darknet", "zeros"))
     map_frame: str = param("map", "frame of /trees/map when its header has none")
     use_depth: bool = param(True, "subscribe to the aligned depth")
     depth_max_age: float = param(0.1, "s, max stamp difference between a colour image and its depth", low=0.0)
