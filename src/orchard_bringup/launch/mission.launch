@@ -16,6 +16,7 @@
   <arg name="seed" default="0"/>
   <arg name="season" default="leafy" doc="leafy | leafless"/>
   <arg name="day" default="0" doc="lighting"/>
+  <arg name="ground_clutter" default="0.0" doc="0..1: a drip line, clods and grass tufts along the rows (real ground)"/>
   <arg name="output" default="$(env HOME)/.ros/orchard_mission" doc="folder for bag, map, mission.json, report"/>
   <!-- Simulator and camera: 848x480 depth keeps the D435i's 87 deg FoV (640x480 is a 71 deg crop,
        and eq. 1 would need 187 scouting waypoints instead of 104); colour 640x480 (the simulator's
@@ -73,6 +74,7 @@
     <arg name="seed" value="$(arg seed)"/>
     <arg name="season" value="$(arg season)"/>
     <arg name="day" value="$(arg day)"/>
+    <arg name="ground_clutter" value="$(arg ground_clutter)"/>
     <arg name="output" value="$(arg output)"/>
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
     <arg name="camera_enabled" value="true"/>

@@ -14,6 +14,7 @@
   <arg name="seed" default="0"/>
   <arg name="season" default="leafy"/>
   <arg name="day" default="0"/>
+  <arg name="ground_clutter" default="0.0" doc="0..1: a drip line, clods and grass tufts along the rows (real ground)"/>
   <arg name="output" default="$(env HOME)/.ros/orchard_mapping" doc="folder for the map, trees.csv, localisation.json, top_view.png"/>
   <!-- Simulator. -->
   <arg name="real_time_factor" default="0" doc="0 = as fast as possible"/>
@@ -44,6 +45,7 @@
     <arg name="seed" value="$(arg seed)"/>
     <arg name="season" value="$(arg season)"/>
     <arg name="day" value="$(arg day)"/>
+    <arg name="ground_clutter" value="$(arg ground_clutter)"/>
     <arg name="output" value="$(arg output)"/>
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
     <arg name="camera_enabled" value="$(arg camera_enabled)"/>

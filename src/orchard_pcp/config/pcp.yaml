@@ -45,6 +45,7 @@ ground:
   max_iterations: 1000        # (int, -, [1, 1000000]) RANSAC iterations at most
   probability: 0.99           # (double, -, (0, 1)) RANSAC: probability of drawing one outlier-free sample
   min_inliers: 100            # (int, -, [0, 1e9]) a plane with fewer inliers is not removed (no ground in view)
+  clearance: 0.0              # (double, m, [0, 1]) points less than this above the plane are removed with it: a drip line, clods and grass tufts that RANSAC's threshold keeps join every stem of a row into one cluster (0 = the paper) - beyond the paper
   max_tilt_deg: 45.0          # (double, deg, [0, 90]) a plane whose normal is farther from up (the height axis) is not removed, with a warning: with the ground out of view RANSAC's largest plane is the front of the trees - beyond the paper
   impl: pcl                   # (pcl|fast) pcl::SACSegmentation, or the same RANSAC (PCL's samples, hypotheses and refit) with a vectorized inlier count
 

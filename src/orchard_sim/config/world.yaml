@@ -23,6 +23,7 @@ branch_angle_max: 70.0        # (float, deg, [branch_angle_min, 90]) scaffold an
 leaf_density: 0.7             # (float, -, [0, 1]) number and size of leaf clumps when leafy; 0 = none
 vegetation_fraction: 0.3      # (float, -, [0, 1]) fraction of stems with ground vegetation 0.15-0.4 m from them - sec. 9
 vegetation_height_max: 0.5    # (float, m, [0.15, 2]) tallest ground vegetation clump - sec. 5, 9
+ground_clutter: 0.0           # (float, -, [0, 1]) a drip line, clods and grass tufts up to 15 cm along the rows (real ground; beyond the paper)
 slope_deg: 0.0                # (float, deg, [0, 10]) ground slope (RANSAC still finds one plane) - sec. 6
 slope_azimuth_deg: 0.0        # (float, deg, [-360, 360]) direction of steepest ascent, from the map x axis
 forest: true                  # (bool, -, true|false) background forest around the orchard - sec. 5, 9

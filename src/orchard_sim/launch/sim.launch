@@ -13,6 +13,7 @@
   <arg name="seed" default="0" doc="world seed"/>
   <arg name="season" default="leafy" doc="leafy | leafless"/>
   <arg name="day" default="0" doc="lighting of the day (sun, intensity, colour temperature)"/>
+  <arg name="ground_clutter" default="0.0" doc="0..1: a drip line, clods and grass tufts along the rows (real ground)"/>
   <arg name="output" default="" doc="folder for the world's ground truth (empty: not written)"/>
 
   <arg name="real_time_factor" default="1.0" doc="sim s per wall s; 0 = as fast as possible"/>
@@ -45,6 +46,7 @@
     <param name="world/seed" value="$(arg seed)"/>
     <param name="world/season" value="$(arg season)"/>
     <param name="world/day" value="$(arg day)"/>
+    <param name="world/ground_clutter" value="$(arg ground_clutter)" type="double"/>
     <param name="sim/real_time_factor" value="$(arg real_time_factor)"/>
     <param name="sim/camera_enabled" value="$(arg camera_enabled)"/>
     <param name="camera/depth/width" value="$(arg depth_width)"/>

@@ -85,6 +85,8 @@ struct GroundConfig {
   int min_inliers = 100;           // fewer: no ground plane, nothing removed
   double max_tilt_deg = 45.0;      // a plane tilted more from up is no ground (a wall of trees when
                                    // the ground is out of view): nothing removed, with a warning
+  double clearance = 0.0;          // m: points less than this above the plane go too (a drip line, clods,
+                                   // grass tufts that would join the stems of a row); 0 = paper
   Impl impl = Impl::kPcl;
 };
 

@@ -72,6 +72,7 @@ struct Result {
   bool ground_found = false;
   Eigen::Vector4f ground_plane = Eigen::Vector4f::Zero();  // a x + b y + c z + d = 0, normal up
   std::size_t ground_inliers = 0;
+  std::size_t ground_clearance_removed = 0;  // points within ground/clearance above the plane
   Eigen::Vector3f up = Eigen::Vector3f(0.0f, -1.0f, 0.0f);  // height axis used
   Cloud::Ptr objects;                      // points after ground removal (clusters index it)
   Cloud::Ptr ground;                       // the removed ground points

@@ -139,7 +139,7 @@ std::string resultToJson(const Result& r, const std::string& source, const JsonO
   os << in1 << "\"ground\": {\"found\": " << (r.ground_found ? "true" : "false")
      << ", \"plane\": [" << num(r.ground_plane[0], 6) << ", " << num(r.ground_plane[1], 6) << ", "
      << num(r.ground_plane[2], 6) << ", " << num(r.ground_plane[3], 6) << "], \"inliers\": " << r.ground_inliers
-     << "}," << (nl.empty() ? " " : nl);
+     << ", \"clearance_removed\": " << r.ground_clearance_removed << "}," << (nl.empty() ? " " : nl);
   os << in1 << "\"up\": " << vec(r.up) << "," << (nl.empty() ? " " : nl);
   std::size_t small = 0;
   os << in1 << "\"clusters\": [";

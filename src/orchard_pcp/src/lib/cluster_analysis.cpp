@@ -58,11 +58,12 @@ Span measureShape(const Roi& roi, const Cloud& objects, const Eigen::Vector3f& u
   return {h_lo, h_hi, a_lo, a_hi};
 }
 
-// The checks, in the paper's order (sec. 6): the first that fails names the status.
-ClusterStatus checkStatus(const CheckConfig& checks, const TreeCluster& tc) {
+// The checks, in the paper's order (sec. 6): the first that fails names the status. `cut_below`:
+// the height cut off the bottom with the ground (ground/clearance), counted in the tree's height.
+ClusterStatus checkStatus(const CheckConfig& checks, const TreeCluster& tc, double cut_below) {
   if (tc.point_count < static_cast<std::size_t>(checks.min_points)) return ClusterStatus::kTooFewPoints;
   if (tc.min_boundary_distance < checks.boundary_margin) return ClusterStatus::kPartial;
-  if (!(tc.extent > checks.min_height)) return ClusterStatus::kTooShort;
+  if (!(tc.extent + cut_below > checks.min_height)) return ClusterStatus::kTooShort;
   if (checks.taller_than_wide && !(tc.extent > tc.width)) return ClusterStatus::kWiderThanTall;
   return ClusterStatus::kAccepted;
 }
@@ -376,7 +377,7 @@ void analyseCluster(const Config& cfg, const Roi& roi, const Cloud& objects, con
   tc.trunk_diameter = kNaN;
   tc.crown_width = kNaN;
   tc.ground_level = kNaN;
-  tc.status = checkStatus(cfg.checks, tc);
+  tc.status = checkStatus(cfg.checks, tc, res.ground_clearance_removed > 0 ? cfg.ground.clearance : 0.0);
   const bool whole = tc.status == ClusterStatus::kAccepted;
   const bool maybe_stem = !whole && cfg.measure.trunk && cfg.measure.trunk_views &&
                           tc.point_count >= static_cast<std::size_t>(cfg.measure.trunk_view_min_points);

@@ -205,6 +205,8 @@ const std::vector<Entry>& table() {
                          "a plane with fewer inliers is not removed"));
     t.push_back(doubleEntry("ground/max_tilt_deg", REF(double, ground.max_tilt_deg), closed(0.0, 90.0),
                             "deg, a plane whose normal is farther from up is no ground: nothing removed"));
+    t.push_back(doubleEntry("ground/clearance", REF(double, ground.clearance), closed(0.0, 1.0),
+                            "m, points less than this above the ground plane are removed with it (0: the paper)"));
     t.push_back(choiceEntry<Impl>("ground/impl", REF(Impl, ground.impl), impls,
                                   "pcl = pcl::SACSegmentation; fast = the same RANSAC (PCL's samples, "
                                   "hypotheses and refit) with a vectorized inlier count"));

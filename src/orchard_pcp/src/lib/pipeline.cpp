@@ -262,6 +262,32 @@ void resample(const MlsConfig& mls, Cloud::Ptr& cur, StageLog& log) {
   log.save("mls", cur);
 }
 
+// Drops the objects less than `clearance` above the ground plane (on the side of `up`): what RANSAC's
+// threshold leaves of uneven ground. Not added to res.ground, whose points are the plane's own.
+std::size_t dropNearPlane(Result& res, double clearance) {
+  Eigen::Vector3f n = res.ground_plane.head<3>();
+  const float norm = n.norm();
+  if (!(norm > 0.0f)) return 0;
+  float d = res.ground_plane[3] / norm;
+  n /= norm;
+  if (n.dot(res.up) < 0.0f) {
+    n = -n;
+    d = -d;
+  }
+  const float c = static_cast<float>(clearance);
+  Cloud kept;
+  kept.points.reserve(res.objects->size());
+  for (const auto& p : res.objects->points)
+    if (n.dot(p.getVector3fMap()) + d >= c) kept.points.push_back(p);
+  const std::size_t dropped = res.objects->size() - kept.size();
+  kept.width = static_cast<std::uint32_t>(kept.size());
+  kept.height = 1;
+  kept.is_dense = res.objects->is_dense;
+  kept.header = res.objects->header;
+  res.objects->swap(kept);
+  return dropped;
+}
+
 // Splits `cur` into res.objects and res.ground (all of it objects when no plane is found).
 void removeGround(const GroundConfig& ground, const Cloud::Ptr& cur, Result& res, StageLog& log) {
   res.objects.reset(new Cloud);
@@ -288,6 +314,7 @@ void removeGround(const GroundConfig& ground, const Cloud::Ptr& cur, Result& res
   if (res.ground_found) {
     stages::splitByIndices(*cur, inliers, *res.objects, *res.ground);
     res.ground_inliers = inliers.size();
+    if (ground.clearance > 0.0) res.ground_clearance_removed = dropNearPlane(res, ground.clearance);
   } else {
     *res.objects = *cur;
   }

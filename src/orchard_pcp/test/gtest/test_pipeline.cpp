@@ -74,6 +74,46 @@ TEST(Pipeline, HeightAboveTheGround) {
   }
 }
 
+// Clutter along a row that RANSAC's 5 cm band keeps (a strip of grass 6-10 cm high touching both
+// stems) joins the two trees into one cluster; ground/clearance removes it with the ground.
+TEST(Pipeline, GroundClearanceSeparatesStemsJoinedByLowClutter) {
+  test::Scene s = twoTrees();
+  s.cloud.clear();
+  s.ground(kCam, -1.3f, 1.3f, 1.8f, 3.4f, 0.02f);
+  s.cylinder(kCam, -0.45f, 2.5f, 0.12f, 1.6f, 0.015f);
+  s.cylinder(kCam, 0.45f, 2.5f, 0.12f, 2.0f, 0.015f);
+  for (float x = -0.9f; x <= 0.9f; x += 0.02f)
+    for (float h = 0.06f; h <= 0.10f; h += 0.02f)
+      for (float z = 2.28f; z <= 2.34f; z += 0.02f) s.add(x, kCam - h, z);
+  s.finish();
+  Config c;   // the orchard configurations' choices: no outlier filter (it thins such a strip), plane heights
+  c.outliers.enabled = false;
+  c.height.reference = HeightReference::kPlane;
+  const Result joined = Pipeline(c).process(s.cloud);
+  const auto one_tree_of_two = accepted(joined);
+  ASSERT_EQ(one_tree_of_two.size(), 1u);      // both stems and the strip: one "tree" 1.8 m wide
+  EXPECT_GT(one_tree_of_two[0]->width, 1.5);
+  EXPECT_EQ(joined.ground_clearance_removed, 0u);
+  c.ground.clearance = 0.15;
+  const Result r = Pipeline(c).process(s.cloud);
+  const auto trees = accepted(r);
+  ASSERT_EQ(trees.size(), 2u);
+  EXPECT_GT(r.ground_clearance_removed, 200u);
+  EXPECT_NEAR(trees[0]->height, 1.6, 0.03);   // the plane's height: nothing of the tree is lost
+  EXPECT_NEAR(trees[1]->height, 2.0, 0.03);
+  EXPECT_NEAR(trees[1]->trunk_diameter, 0.24, 0.04);
+  for (const auto* t : trees)
+    for (int i : t->indices) EXPECT_LT((*r.objects)[i].y, kCam - 0.15 + 0.01);
+  // The 1.25 m check counts the cut: a 1.35 m tree (1.20 m left above the clearance) is still a tree.
+  test::Scene low;
+  low.ground(kCam, -1.3f, 1.3f, 1.8f, 3.4f, 0.02f);
+  low.cylinder(kCam, 0.0f, 2.5f, 0.12f, 1.35f, 0.015f);
+  low.finish();
+  const auto one = accepted(Pipeline(c).process(low.cloud));
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_NEAR(one[0]->height, 1.35, 0.03);
+}
+
 TEST(Pipeline, PartialClusterAtTheRoiBoundaryIsRejected) {
   test::Scene s;
   s.ground(kCam, -1.5f, 1.5f, 1.8f, 3.4f, 0.02f);

@@ -807,7 +807,7 @@ def dataset_status(out_dir):
 def world_overrides_from_args(args):
     """WorldConfig keys given on a command line (argparse Namespace, None = not given)."""
     keys = ("rows", "trees_per_row", "row_spacing", "tree_spacing", "row_angle", "missing",
-            "height_min", "height_max")
+            "height_min", "height_max", "ground_clutter")
     return {k: getattr(args, k) for k in keys if getattr(args, k, None) is not None}
 
 
@@ -822,6 +822,7 @@ def add_world_arguments(parser, with_seed_season_day=False):
     g.add_argument("--missing", type=int, help="planting slots left empty at random (0)")
     g.add_argument("--height-min", type=float, help="m, shortest tree (1.5)")
     g.add_argument("--height-max", type=float, help="m, tallest tree (3.0)")
+    g.add_argument("--ground-clutter", type=float, help="0..1: drip line, clods and grass tufts along the rows (0)")
     if with_seed_season_day:
         g.add_argument("--seed", type=int, default=0, help="world seed (0)")
         g.add_argument("--season", choices=SEASONS, default="leafy", help="leafy | leafless (leafy)")

@@ -14,7 +14,8 @@ the final primitives.
 
 Around the trees: ground vegetation next to some stems (the paper's failure case for Euclidean
 clustering, section 9), a few clumps in the lanes, and a background forest band beyond the depth
-range (sections 5, 9).
+range (sections 5, 9). With ``ground_clutter`` > 0, what real orchard ground holds besides: a drip
+line, clods and grass tufts along the rows, touching every stem of a row.
 
 Randomness: each concern draws from its own stream ``default_rng([seed, STREAM, ...])``, and a
 tree's streams are keyed by its planting slot, so changing ``missing``, ``season`` or the vegetation
@@ -37,6 +38,7 @@ STREAM_LEAVES = 2
 STREAM_VEGETATION = 3
 STREAM_FOREST = 4
 STREAM_MISSING = 5
+STREAM_CLUTTER = 6
 
 TRUNK_MEASURE_HEIGHT = 0.3    # m above the ground where trunk_diameter is measured
 STEM_BURY = 0.03              # m the stem starts below the ground, so a slope shows no gap
@@ -426,6 +428,47 @@ def _vegetation(config, trees, collector):
         collector.add_ellipsoids(centre, radii, OWNER_VEGETATION, MATERIAL_VEGETATION)
 
 
+def _ground_clutter(config, collector):
+    """Under each row, what real orchard ground holds that RANSAC's plane keeps: a drip line (a
+    2 cm hose on the ground 0.1-0.2 m beside the stems), clods (3-8 cm) and tufts of grass (5-15 cm
+    high) within 0.5 m of the row line, touching the stems; their number scales with
+    ``ground_clutter``. The trees still stand on the ground plane (their truth is unchanged)."""
+    level = config.ground_clutter
+    if level <= 0.0:
+        return
+    rng = stream(config.seed, STREAM_CLUTTER)
+    origin, along, across = row_frame(config)
+    length = (config.trees_per_row - 1) * config.tree_spacing
+    span = length + 1.2                              # 0.6 m beyond the end trees
+    hose_r = 0.01
+    u = np.arange(-0.6, length + 0.6 + 1e-9, 0.25)
+    for row in range(config.rows):
+        v0 = row * config.row_spacing
+        # The drip line, in pieces that wander a little.
+        side = rng.choice([-1.0, 1.0]) * rng.uniform(0.1, 0.2)
+        p = origin + u[:, None] * along + (v0 + side + rng.uniform(-0.03, 0.03, len(u)))[:, None] * across
+        pts = np.column_stack([p, _ground(config, p) + hose_r])
+        n = len(pts) - 1
+        collector.add_segments(pts[:-1], pts[1:], np.full(n, hose_r), np.full(n, hose_r), SEGMENT_TWIG,
+                               OWNER_VEGETATION, MATERIAL_FOREST_BARK)
+        # Clods, half sunk.
+        m = int(round(level * 8 * span))
+        xy = origin + rng.uniform(-0.6, length + 0.6, m)[:, None] * along + \
+            (v0 + rng.uniform(-0.5, 0.5, m))[:, None] * across
+        size = rng.uniform(0.03, 0.08, m)
+        centre = np.column_stack([xy, _ground(config, xy) + 0.2 * size])
+        radii = np.column_stack([size, size * rng.uniform(0.7, 1.3, m), 0.7 * size])
+        collector.add_ellipsoids(centre, radii, OWNER_VEGETATION, MATERIAL_BARK)   # soil brown
+        # Grass tufts.
+        k = int(round(level * 20 * span))
+        xy = origin + rng.uniform(-0.6, length + 0.6, k)[:, None] * along + \
+            (v0 + rng.uniform(-0.5, 0.5, k))[:, None] * across
+        h = rng.uniform(0.05, 0.15, k)
+        centre, rz = _ellipsoid_on_ground(config, xy, h)
+        r = rng.uniform(0.04, 0.08, k)
+        collector.add_ellipsoids(centre, np.column_stack([r, r, rz]), OWNER_VEGETATION, MATERIAL_VEGETATION)
+
+
 def _forest(config, collector):
     """Background forest: trunks and big crowns, 2-4 m apart, in a band around the orchard.
 
@@ -496,6 +539,7 @@ def generate_world(config=None):
                         **tree_truth_from_geometry(tree_prims, i, x, y, zg, seg_index, ell_index))
               for i, row, slot, x, y, zg in trees]
     _vegetation(config, truths, collector)
+    _ground_clutter(config, collector)
     if config.forest:
         _forest(config, collector)
     prims = collector.primitives()

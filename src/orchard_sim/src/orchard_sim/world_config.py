@@ -40,6 +40,7 @@ class WorldConfig:
     leaf_density: float = 0.7           # 0..1: number and size of leaf clumps (leafy season)
     vegetation_fraction: float = 0.3    # fraction of stems with a vegetation clump near them
     vegetation_height_max: float = 0.5  # tallest ground vegetation (m)
+    ground_clutter: float = 0.0         # 0..1: drip line, clods and grass tufts along the rows
     slope_deg: float = 0.0              # ground slope (deg)
     slope_azimuth_deg: float = 0.0      # direction of steepest ascent, from the map x axis (deg)
     forest: bool = True                 # background forest around the orchard
@@ -87,6 +88,7 @@ class WorldConfig:
         check_range("vegetation_fraction", self.vegetation_fraction, 0.0, 1.0)
         # 0.15 m is the shortest clump the generator makes.
         check_range("vegetation_height_max", self.vegetation_height_max, 0.15, 2.0)
+        check_range("ground_clutter", self.ground_clutter, 0.0, 1.0)
         check_range("slope_deg", self.slope_deg, 0.0, 10.0)
         check_range("slope_azimuth_deg", self.slope_azimuth_deg, -360.0, 360.0)
         if not isinstance(self.forest, bool):

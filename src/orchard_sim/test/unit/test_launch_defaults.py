@@ -6,7 +6,7 @@ import yaml
 
 PKG = os.path.join(os.path.dirname(__file__), "..", "..")
 WORLD_ARGS = ["rows", "trees_per_row", "row_spacing", "tree_spacing", "row_angle", "missing",
-              "height_min", "height_max", "seed", "season", "day"]
+              "height_min", "height_max", "seed", "season", "day", "ground_clutter"]
 
 
 def launch_defaults(path):

@@ -167,6 +167,30 @@ def test_vegetation_near_a_fraction_of_stems(world):
     assert not np.any(generate_world(WorldConfig(vegetation_fraction=0.0)).primitives.ell_owner == OWNER_VEGETATION)
 
 
+def test_ground_clutter_lies_low_along_the_rows_and_moves_nothing_else():
+    cluttered = generate_world(WorldConfig(ground_clutter=1.0, row_angle=20.0))
+    plain = generate_world(WorldConfig(row_angle=20.0))
+    assert [repr(t) for t in cluttered.trees] == [repr(t) for t in plain.trees]   # truth unchanged
+    p, q = cluttered.primitives, plain.primitives
+    for name, owner in (("seg", p.seg_owner), ("ell", p.ell_owner)):
+        mine, theirs = owner != OWNER_VEGETATION, getattr(q, name + "_owner") != OWNER_VEGETATION
+        for field in ("_p0", "_center"):
+            if hasattr(p, name + field):
+                assert np.array_equal(getattr(p, name + field)[mine], getattr(q, name + field)[theirs])
+    # Clutter comes after the plain world's vegetation clumps.
+    clumps = np.count_nonzero(q.ell_owner == OWNER_VEGETATION)
+    ells = np.flatnonzero(p.ell_owner == OWNER_VEGETATION)[clumps:]
+    segs = np.flatnonzero(p.seg_owner == OWNER_VEGETATION)
+    assert len(segs) > 0 and len(ells) > 100
+    seg_top = np.maximum(p.seg_p0[segs, 2] + p.seg_r0[segs], p.seg_p1[segs, 2] + p.seg_r1[segs])
+    assert np.all(seg_top <= 0.03)                                   # the drip line lies on the ground
+    assert np.all(p.ell_center[ells, 2] + p.ell_radii[ells, 2] <= 0.16)   # clods and tufts stay low
+    origin, along, across = row_frame(cluttered.config)
+    spacing = cluttered.config.row_spacing
+    v = (np.concatenate([p.ell_center[ells, :2], p.seg_p0[segs, :2]]) - origin) @ across
+    assert np.all(np.abs(v - np.round(v / spacing) * spacing) <= 0.5 + 1e-9)   # within 0.5 m of a row line
+
+
 def _distance_outside_rectangle(world, xy):
     origin, along, across = row_frame(world.config)
     u0, u1, v0, v1 = orchard_rectangle_uv(world.config)
