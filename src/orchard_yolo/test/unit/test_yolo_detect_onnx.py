@@ -5,24 +5,14 @@ import torch
 
 from orchard_yolo.detect import DetectorConfig, DetectorConfigError, detect, preprocess, unmap_boxes
 from orchard_yolo.export import OnnxRunner, export_onnx, fold_batchnorm, quantize_int8
-from orchard_yolo.model import build_model
+from yolo_synthetic import confident_tiny
 
 SIZE = 128
 
 
 @pytest.fixture(scope="module")
 def tiny():
-    torch.manual_seed(0)
-    m = build_model("yolov3-tiny")
-    with torch.no_grad():
-        for mod in m.modules():
-            if isinstance(mod, torch.nn.BatchNorm2d):
-                mod.running_mean.uniform_(-0.3, 0.3)
-                mod.running_var.uniform_(0.5, 2.0)
-                mod.weight.uniform_(0.5, 1.5)
-        m.module_list[15].conv.bias.view(3, 6)[:, 4] = 2.0    # confident objectness: boxes to compare
-        m.module_list[22].conv.bias.view(3, 6)[:, 4] = 2.0
-    return m.eval()
+    return confident_tiny(0)
 
 
 @pytest.fixture(scope="module")

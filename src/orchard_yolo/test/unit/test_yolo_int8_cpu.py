@@ -4,7 +4,6 @@ import json
 
 import numpy as np
 import pytest
-import torch
 
 from orchard_yolo.checkpoint import save_model
 from orchard_yolo.cli import export_main
@@ -12,6 +11,7 @@ from orchard_yolo.cpu_features import CpuFeatures, choose_runtime, detect_cpu, i
 from orchard_yolo.export import (OnnxRunner, export_onnx, int8_calibration_path, int8_weight_bits, make_runner,
                                  quantize_int8, read_int8_calibration, write_int8_calibration)
 from orchard_yolo.model import build_model
+from yolo_synthetic import confident_tiny
 
 SIZE = 128
 AVX2 = CpuFeatures("AMD EPYC", "x86_64", frozenset({"avx2", "fma"}))
@@ -25,16 +25,7 @@ ARM_PLAIN = CpuFeatures("Cortex-A57", "aarch64", frozenset({"asimd"}))
 
 @pytest.fixture(scope="module")
 def tiny():
-    torch.manual_seed(1)
-    m = build_model("yolov3-tiny")
-    with torch.no_grad():
-        for mod in m.modules():
-            if isinstance(mod, torch.nn.BatchNorm2d):
-                mod.running_mean.uniform_(-0.3, 0.3)
-                mod.running_var.uniform_(0.5, 2.0)
-        m.module_list[15].conv.bias.view(3, 6)[:, 4] = 2.0
-        m.module_list[22].conv.bias.view(3, 6)[:, 4] = 2.0
-    return m.eval()
+    return confident_tiny(1)
 
 
 @pytest.fixture(scope="module")

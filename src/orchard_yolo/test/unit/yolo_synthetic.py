@@ -32,3 +32,21 @@ def make_dataset(root, n_train=8, n_valid=4, n_test=4, size=64, seed=0):
         with open(os.path.join(root, split + ".txt"), "w") as f:
             f.write("".join(p + "\n" for p in paths))
     return root
+
+
+def confident_tiny(seed=0):
+    """A random yolov3-tiny in eval mode with varied batch norm and confident objectness (boxes to
+    compare between runtimes)."""
+    import torch
+    from orchard_yolo.model import build_model
+    torch.manual_seed(seed)
+    m = build_model("yolov3-tiny")
+    with torch.no_grad():
+        for mod in m.modules():
+            if isinstance(mod, torch.nn.BatchNorm2d):
+                mod.running_mean.uniform_(-0.3, 0.3)
+                mod.running_var.uniform_(0.5, 2.0)
+                mod.weight.uniform_(0.5, 1.5)
+        m.module_list[15].conv.bias.view(3, 6)[:, 4] = 2.0
+        m.module_list[22].conv.bias.view(3, 6)[:, 4] = 2.0
+    return m.eval()
