@@ -129,6 +129,17 @@ TEST(ConfigFile, FastOverlayIsConfigFast) {
 
 // The orchard configurations (perception.launch's season overlays) load over the paper's and the
 // fast configuration, and leave the paper's stages and checks in place.
+TEST(ConfigFile, TrunkOverlayWidensTheRoiToTheImageAndKeepsTheOrchardChoices) {
+  const std::string path = std::string(ORCHARD_PCP_CONFIG_DIR) + "/pcp_trunks.yaml";
+  for (const Config& c : {loadConfigFile(path, loadConfigFile(ORCHARD_PCP_CONFIG)), loadConfigFile(path, Config::fast())}) {
+    EXPECT_DOUBLE_EQ(c.roi.half_angle_x_deg, 43.5);
+    EXPECT_DOUBLE_EQ(c.ground.clearance, 0.15);
+    EXPECT_FALSE(c.outliers.enabled);
+    EXPECT_TRUE(c.measure.trunk && c.measure.trunk_views);
+    EXPECT_EQ(getParam(c, "height/reference"), "plane");
+  }
+}
+
 TEST(ConfigFile, SeasonOverlaysLoadOverBothConfigurations) {
   for (const char* season : {"leafy", "leafless"}) {
     const std::string path = std::string(ORCHARD_PCP_CONFIG_DIR) + "/pcp_" + season + ".yaml";
@@ -139,6 +150,7 @@ TEST(ConfigFile, SeasonOverlaysLoadOverBothConfigurations) {
       EXPECT_EQ(getParam(c, "height/reference"), "plane") << season;
       EXPECT_TRUE(c.mls.enabled && c.ground.enabled) << season;
       EXPECT_EQ(c.checks.min_points, 250) << season;
+      EXPECT_DOUBLE_EQ(c.ground.clearance, 0.15) << season;
     }
     EXPECT_EQ(getParam(fast, "cluster/search"), "grid") << season;
   }
