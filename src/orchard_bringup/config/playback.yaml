@@ -54,5 +54,9 @@ mapping_points: /playback/mapping/points   # (str) topic the mapper reads the ba
 verify: true                 # (bool) read every message once before playing: a truncated bag fails up front
 report: true                 # (bool) call orchard_bringup.report.write_report(output) at the end
 season: leafy                # (str, leafy|leafless) trees in the bag: orchard_pcp config/pcp_SEASON.yaml (perception.launch)
+pcp_overlay: ""              # (str) orchard_pcp parameter overlay in place of the season's ("" = the season's); close
+                             #   recordings of trunks: orchard_pcp config/pcp_trunks.yaml
+pcp_trunk_views: false       # (bool) PCP also publishes the stems it measures alone (a trunk diameter, no height):
+                             #   trunk diameters from views where no tree is whole
 yolo_model: ""               # (str) "" = perception.launch's default (yolov3-tiny) | yolov3-tiny | yolov3
 yolo_weights: ""             # (str) "" = orchard_yolo's weights for yolo_model

@@ -14,6 +14,7 @@
   <arg name="season" default="leafy" doc="leafy | leafless: picks orchard_pcp's orchard configuration (config/pcp_SEASON.yaml)"/>
   <arg name="pcp_overlay" default="$(find orchard_pcp)/config/pcp_$(arg season).yaml"
        doc="YAML overriding some orchard_pcp parameters (default: the season's orchard configuration; empty: the paper's)"/>
+  <arg name="pcp_trunk_views" default="false" doc="PCP also publishes the stems it measures alone (trunk diameter, height NaN)"/>
   <arg name="yolo_model" default="yolov3-tiny" doc="yolov3-tiny | yolov3"/>
   <arg name="yolo_weights" default="" doc="empty: the package's trained weights for yolo_model"/>
   <arg name="yolo_runtime" default="auto" doc="auto (int8 where this CPU computes it exactly and fast: VNNI / AMX / ARM dot product; else fp32, named in the log) | onnxruntime | onnxruntime-int8 | torch"/>
@@ -30,6 +31,7 @@
     <arg name="input" value="$(eval 'depth' if arg('pcp_input') == 'aligned' else arg('pcp_input'))"/>
     <arg name="fast" value="$(arg pcp_fast)"/>
     <arg name="overlay" value="$(arg pcp_overlay)"/>
+    <arg name="trunk_views" value="$(arg pcp_trunk_views)"/>
     <arg name="points" value="/$(arg camera)/depth/color/points"/>
     <arg name="depth" value="$(arg pcp_depth)"/>
     <arg name="camera_info" value="$(arg pcp_depth_info)"/>

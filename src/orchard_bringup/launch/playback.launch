@@ -21,6 +21,8 @@
   <arg name="season" default="leafy" doc="leafy | leafless: orchard_pcp's orchard configuration for the trees in the bag"/>
   <arg name="yolo_model" default="" doc="'' = perception.launch's default | yolov3-tiny | yolov3"/>
   <arg name="yolo_weights" default="" doc="'' = orchard_yolo's weights for yolo_model"/>
+  <arg name="pcp_overlay" default="" doc="orchard_pcp overlay in place of the season's ('' = the season's; close trunk recordings: $(find orchard_pcp)/config/pcp_trunks.yaml)"/>
+  <arg name="pcp_trunk_views" default="false" doc="PCP also publishes stems measured alone (trunk diameter, no height)"/>
   <!-- bag topic names when they differ from realsense-ros' ('' = the realsense-ros name) -->
   <arg name="color_topic" default=""/>
   <arg name="color_info_topic" default=""/>
@@ -49,6 +51,8 @@
     <param name="season" value="$(arg season)" type="str"/>
     <param name="yolo_model" value="$(arg yolo_model)" type="str"/>
     <param name="yolo_weights" value="$(arg yolo_weights)" type="str"/>
+    <param name="pcp_overlay" value="$(arg pcp_overlay)" type="str"/>
+    <param name="pcp_trunk_views" value="$(arg pcp_trunk_views)"/>
     <param name="topics/color" value="$(arg color_topic)" type="str"/>
     <param name="topics/color_info" value="$(arg color_info_topic)" type="str"/>
     <param name="topics/depth" value="$(arg depth_topic)" type="str"/>

@@ -14,6 +14,7 @@
   <arg name="map_frame" default="map"/>
   <arg name="respawn" default="false"/>
   <arg name="queue_size" default="1" doc="input queue: 1 = always the newest frame; more = every frame of a burst answered"/>
+  <arg name="trunk_views" default="false" doc="also publish the stems measured alone (trunk diameter, height and width NaN)"/>
 
   <group ns="$(arg ns)">
     <node pkg="nodelet" type="nodelet" name="pcp" output="screen" respawn="$(arg respawn)"
@@ -24,6 +25,7 @@
       <param name="input" value="$(arg input)"/>
       <param name="map_frame" value="$(arg map_frame)"/>
       <param name="queue_size" value="$(arg queue_size)"/>
+      <param name="publish_trunk_views" value="$(arg trunk_views)"/>
       <remap from="points" to="$(arg points)"/>
       <remap from="depth" to="$(arg depth)"/>
       <remap from="camera_info" to="$(arg camera_info)"/>

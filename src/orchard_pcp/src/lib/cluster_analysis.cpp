@@ -348,13 +348,16 @@ double stemDiameter(const MeasureConfig& measure, const Result& res, const std::
 }
 
 // Whether a cluster not seen whole shows its stem where it is measured: the ground under it known,
-// the cluster reaching down to the lowest band, and every point of the bands (trunk_bands of them
-// up the stem) at least boundary_margin inside the ROI (no band cut by the image's edge).
+// the cluster reaching down to the lowest band and a band's thickness above the highest (a stem
+// goes on up; a clump of grass or a clod beside it does not), and every point of the bands
+// (trunk_bands of them up the stem) at least boundary_margin inside the ROI (no band cut by the
+// image's edge).
 bool stemInView(const Config& cfg, const Roi& roi, const Cloud& objects, const TreeCluster& tc,
                 const GroundLevel& ground, float h_lo, const TrunkSlice& slice) {
   if (!ground.known || h_lo > slice.z0) return false;
   TrunkSlice all = slice;
   all.z1 += (std::max(1, cfg.measure.trunk_bands) - 1) * 0.5 * cfg.measure.trunk_band;
+  if (h_lo + tc.extent < all.z1 + cfg.measure.trunk_band) return false;
   SlicePoint q;
   int in_bands = 0;
   for (int i : tc.indices) {

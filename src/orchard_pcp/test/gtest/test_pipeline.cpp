@@ -365,6 +365,9 @@ TEST(Pipeline, AStemSeenCloseWithoutItsCrownIsMeasuredAsAStemView) {
   // A stem whose base is out of view (the camera looks over it) gives no stem view.
   const Cloud high = test::rayCastStem(2.2f, 0.1f, 1.2f, 0.03f, 2.5f, 6.0f, true);
   for (const TreeCluster& tc : Pipeline{Config()}.process(high).clusters) EXPECT_FALSE(tc.trunk_view);
+  // A clump of grass 0.45 m high and 0.24 m wide is no stem: it ends below the highest band.
+  const Cloud clump = test::rayCastStem(0.6f, 0.1f, 1.2f, 0.12f, 0.45f, 6.0f, true);
+  for (const TreeCluster& tc : Pipeline{Config()}.process(clump).clusters) EXPECT_FALSE(tc.trunk_view);
 }
 
 TEST(Pipeline, KeepsStageCloudsOnRequest) {

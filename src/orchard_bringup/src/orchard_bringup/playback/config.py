@@ -40,6 +40,8 @@ class PlaybackConfig:
     verify: bool = True
     report: bool = True
     season: str = "leafy"          # trees in the bag: orchard_pcp's config/pcp_SEASON.yaml
+    pcp_overlay: str = ""          # orchard_pcp overlay in place of the season's ('' = the season's)
+    pcp_trunk_views: bool = False  # PCP also publishes stems measured alone (trunk diameter, no height)
     yolo_model: str = ""
     yolo_weights: str = ""
 
