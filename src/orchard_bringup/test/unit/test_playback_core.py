@@ -171,6 +171,18 @@ def test_perception_args_only_pass_declared_args():
     assert "output" in undeclared
 
 
+def test_perception_args_pass_the_pcp_overlay_and_trunk_views_when_asked():
+    class Plan:
+        pcp_input = "depth"
+        pcp_stream = type("S", (), {"raw_topic": "/camera/depth/image_rect_raw"})
+    declared = {"pcp_input", "pcp_overlay", "pcp_trunk_views"}
+    args, _ = perception_args(Plan, PlaybackConfig(bag="b", output="/tmp/o"), declared)
+    assert args == ["pcp_input:=depth"]                  # the season's overlay, no stem views
+    cfg = PlaybackConfig.from_dict(dict(bag="b", output="o", pcp_overlay="/x/pcp_trunks.yaml", pcp_trunk_views="true"))
+    args, _ = perception_args(Plan, cfg, declared)
+    assert args == ["pcp_input:=depth", "pcp_overlay:=/x/pcp_trunks.yaml", "pcp_trunk_views:=true"]
+
+
 def test_frame_log_digest_and_atomic_write(tmp_path):
     a, b = FrameLog(), FrameLog()
     for log in (a, b):
