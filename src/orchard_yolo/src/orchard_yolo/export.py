@@ -141,7 +141,7 @@ def read_int8_calibration(path, weights=None):
         raise ValueError("%s: not an int8 calibration file (format %r expected)" % (path, CALIBRATION_FORMAT))
     if weights is not None and doc.get("weights_sha256") not in (None, _sha256(weights)):
         raise ValueError("%s was calibrated for other weights than %s (sha256 differs): run "
-                         "`orchard_yolo export --int8-calibration` for these weights" % (path, weights))
+                         "`orchard_yolo export --write-calibration` for these weights" % (path, weights))
     return doc
 
 
