@@ -264,25 +264,37 @@ def make_runner(weights, cfg=None, runtime="auto", threads=2, img_size=416, int8
     weights, quantized at start-up), torch (the reference). The runner's ``runtime`` is the one
     chosen, ``runtime_reason`` why, ``cpu`` the CpuFeatures. ``maxpool_padding``: load_model's (zeros
     for a model trained with PyTorch-YOLOv3). Raises ValueError subclasses / OSError."""
-    from .cpu_features import choose_runtime, detect_cpu
+    from .cpu_features import detect_cpu
     if runtime not in RUNTIMES:
         raise ValueError("runtime %r: one of %s" % (runtime, ", ".join(RUNTIMES)))
     cpu = cpu or detect_cpu()
     if int8_path and not os.path.isfile(int8_path):
         raise ValueError("int8 model %r: no such file (orchard_yolo export --int8)" % int8_path)
     if str(weights).endswith(".onnx"):
-        if runtime == "torch":
-            raise ValueError("runtime torch needs a .pt or .weights file, not %s" % weights)
-        runner = OnnxRunner(weights, threads)     # refuses a missing or malformed file by name
-        bits = int8_weight_bits(weights)
-        runner.runtime = "onnxruntime-int8" if bits else "onnxruntime"
-        return _explained(runner, cpu, "an .onnx file runs as it is", bits), None
+        return _onnx_file_runner(weights, runtime, threads, cpu), None
     from .model import load_model
     model = load_model(cfg, weights, maxpool_padding=maxpool_padding)
     if runtime == "torch":
         torch.set_num_threads(int(threads) if threads else torch.get_num_threads())
         from .detect import TorchRunner
         return _explained(TorchRunner(model, threads), cpu, "asked for"), model
+    return _onnx_runner(model, weights, runtime, threads, img_size, int8_path, cpu), model
+
+
+def _onnx_file_runner(weights, runtime, threads, cpu):
+    """An exported .onnx file runs as it is (fp32, or int8 when it holds quantized nodes)."""
+    if runtime == "torch":
+        raise ValueError("runtime torch needs a .pt or .weights file, not %s" % weights)
+    runner = OnnxRunner(weights, threads)     # refuses a missing or malformed file by name
+    bits = int8_weight_bits(weights)
+    runner.runtime = "onnxruntime-int8" if bits else "onnxruntime"
+    return _explained(runner, cpu, "an .onnx file runs as it is", bits)
+
+
+def _onnx_runner(model, weights, runtime, threads, img_size, int8_path, cpu):
+    """ONNX Runtime for a loaded model: int8 from ``int8_path`` or the calibration beside the
+    weights where asked (or where ``auto`` picks it), fp32 otherwise."""
+    from .cpu_features import choose_runtime
     calibration = int8_calibration_path(weights)
     calibration = calibration if os.path.isfile(calibration) else None
     reason = "asked for"
@@ -291,21 +303,18 @@ def make_runner(weights, cfg=None, runtime="auto", threads=2, img_size=416, int8
         runtime, reason = choose_runtime(cpu, bits)
     if runtime == "onnxruntime-int8":
         if int8_path:
-            runner = OnnxRunner(int8_path, threads, runtime)
-            return _explained(runner, cpu, reason, int8_weight_bits(int8_path)), model
+            return _explained(OnnxRunner(int8_path, threads, runtime), cpu, reason, int8_weight_bits(int8_path))
         if calibration is None:
             raise ValueError("runtime onnxruntime-int8 needs an int8 .onnx file (orchard_yolo export --int8) or "
                              "an int8 calibration beside the weights (%s)" % int8_calibration_path(weights))
         try:
             runner = _int8_runner_from_calibration(model, calibration, threads, img_size, weights)
-            return _explained(runner, cpu, reason + "; quantized at start-up from " + calibration,
-                              INT8_WEIGHT_BITS), model
+            return _explained(runner, cpu, reason + "; quantized at start-up from " + calibration, INT8_WEIGHT_BITS)
         except ValueError as exc:
             if reason == "asked for":
                 raise
             reason = "the int8 calibration was refused (%s)" % exc   # auto: fp32 instead
-    runner = OnnxRunner(export_onnx(model, None, img_size), threads, "onnxruntime")
-    return _explained(runner, cpu, reason), model
+    return _explained(OnnxRunner(export_onnx(model, None, img_size), threads, "onnxruntime"), cpu, reason)
 
 
 def _explained(runner, cpu, reason, int8_bits=None):
