@@ -180,8 +180,13 @@ class YoloDetectorNode:
         def nearest():
             with self.lock:
                 return self.depths.nearest(stamp.to_sec(), self.depth_max_age)
-        # The image's own depth may still be on its way when the CPU is busy: wait for it.
-        wait_wall(lambda: nearest()[0] is not None, self.depth_wait)
+        def settled():
+            with self.lock:
+                return self.depths.has_at_or_after(stamp.to_sec())
+        # The image's own depth may still be on its way (its callback runs on another thread): wait
+        # until a depth of its stamp or later is in, or the previous frame's, within max_age too,
+        # would be taken (a played bag then gave other positions on another run).
+        wait_wall(settled, self.depth_wait)
         d, age = nearest()
         if age is None:
             return None

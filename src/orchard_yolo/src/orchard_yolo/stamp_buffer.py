@@ -17,6 +17,11 @@ class StampBuffer:
         """stamp: seconds (float)."""
         self.items.append((float(stamp), item))
 
+    def has_at_or_after(self, stamp):
+        """Whether an item stamped at or after ``stamp`` is held: the nearest to ``stamp`` is then
+        final (items arrive in stamp order, and later ones are farther)."""
+        return bool(self.items) and max(s for s, _ in self.items) >= float(stamp)
+
     def nearest(self, stamp, max_age):
         """(item, |stamp difference|) of the item stamped nearest to `stamp`; (None, difference) when
         it is more than max_age s away, (None, None) when the buffer is empty."""

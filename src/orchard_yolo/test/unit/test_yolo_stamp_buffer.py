@@ -22,3 +22,14 @@ def test_too_old_or_empty_gives_none():
     assert item is None and age == pytest.approx(1.0)
     with pytest.raises(ValueError, match="maxlen >= 1"):
         StampBuffer(0)
+
+
+def test_the_nearest_is_final_once_a_depth_of_the_stamp_or_later_is_in():
+    buf = StampBuffer(4)
+    assert not buf.has_at_or_after(1.0)
+    buf.add(0.933, "previous frame")            # within max_age of 1.0, but the frame's own may come
+    assert not buf.has_at_or_after(1.0)
+    buf.add(1.0, "own")
+    assert buf.has_at_or_after(1.0) and buf.nearest(1.0, 0.1)[0] == "own"
+    buf.add(1.067, "next")
+    assert buf.has_at_or_after(1.0) and buf.nearest(1.0, 0.1)[0] == "own"
