@@ -187,10 +187,11 @@ def _float_convolutions(model):
 
 
 def quantize_int8(fp32_path, out_path, calibration=None, keep_float=True, weight_bits=INT8_WEIGHT_BITS,
-                  calibration_file=None):
+                  calibration_file=None, calibration_doc=None):
     """Static int8 quantization of an exported model (QDQ, per-channel int8 weights, uint8
     activations; the first and the head convolutions stay float with ``keep_float``). The ranges
-    come from ``calibration`` ((1, 3, S, S) float32 training batches) or an int8 calibration file.
+    come from ``calibration`` ((1, 3, S, S) float32 training batches), an int8 calibration file or
+    its read dict (``calibration_doc``).
     ``weight_bits`` 7 (ONNX Runtime's reduce_range) computes the same integers on every CPU; 8 only
     on CPUs with VNNI, AMX or ARM's kernels (cpu_features). The bits are kept in the model's
     metadata (``int8_weight_bits``). Returns (out_path, excluded node names)."""
@@ -199,7 +200,7 @@ def quantize_int8(fp32_path, out_path, calibration=None, keep_float=True, weight
     from onnxruntime.quantization.shape_inference import quant_pre_process
     if weight_bits not in (7, 8):
         raise ValueError("int8 weight bits: 7 or 8, not %r" % (weight_bits,))
-    if calibration is None and calibration_file is None:
+    if calibration is None and calibration_file is None and calibration_doc is None:
         raise ValueError("int8 quantization needs calibration images or an int8 calibration file")
     atomic_io.check_target(out_path)   # before the scratch files are written
     model = onnx.load(fp32_path)
@@ -211,10 +212,10 @@ def quantize_int8(fp32_path, out_path, calibration=None, keep_float=True, weight
         except Exception:  # pre-processing is an optimisation only
             src = fp32_path
         cache, reader = None, None
-        if calibration_file is not None:
+        if calibration_file is not None or calibration_doc is not None:
             cache = os.path.join(tmp, "ranges.json")
             with open(cache, "w") as f:
-                json.dump(read_int8_calibration(calibration_file)["ranges"], f)
+                json.dump((calibration_doc or read_int8_calibration(calibration_file))["ranges"], f)
         else:
             reader = _CalibrationReader(calibration, model.graph.input[0].name)
         quantized = os.path.join(tmp, "int8.onnx")
@@ -245,11 +246,11 @@ def int8_weight_bits(onnx_path):
 
 def _int8_runner_from_calibration(model, calibration_file, threads, img_size, weights):
     """An int8 OnnxRunner built at start-up from the fp32 export and a calibration file (~1 s)."""
-    read_int8_calibration(calibration_file, weights)   # refuses ranges made for other weights
+    doc = read_int8_calibration(calibration_file, weights)   # refuses ranges made for other weights
     with tempfile.TemporaryDirectory(prefix="orchard_yolo_int8_") as tmp:
         fp32 = export_onnx(model, os.path.join(tmp, "fp32.onnx"), img_size)
         int8 = os.path.join(tmp, "int8.onnx")
-        quantize_int8(fp32, int8, calibration_file=calibration_file)
+        quantize_int8(fp32, int8, calibration_doc=doc)
         with open(int8, "rb") as f:
             data = f.read()
     return OnnxRunner(data, threads, "onnxruntime-int8")

@@ -30,9 +30,9 @@ def perception_args(plan, cfg, declared, yolo_model="", yolo_weights=""):
         wanted["yolo_model"] = yolo_model
     if yolo_weights:
         wanted["yolo_weights"] = yolo_weights
-    if getattr(cfg, "pcp_overlay", ""):
+    if cfg.pcp_overlay:
         wanted["pcp_overlay"] = cfg.pcp_overlay
-    if getattr(cfg, "pcp_trunk_views", False):
+    if cfg.pcp_trunk_views:
         wanted["pcp_trunk_views"] = "true"
     standard = {"depth": "/%s/depth/image_rect_raw", "aligned": "/%s/aligned_depth_to_color/image_raw"}
     if plan.pcp_input in standard and plan.pcp_stream.raw_topic != standard[plan.pcp_input] % wanted["camera"]:
