@@ -166,8 +166,11 @@ class YoloDetectorNode:
             self.tree_ids, self.tree_pos, self.trees_frame = ids, pos, msg.header.frame_id or self.map_frame
 
     def _on_depth(self, msg):
+        # Kept as it came: rectified when a colour image takes it (_depth_for), with the lens the
+        # image is rectified with; a depth that arrived before the first camera_info would
+        # otherwise stay unrectified beside a rectified image (another run: other positions).
         try:
-            d = self._rectified(rc.depth_to_meters(msg), "depth")
+            d = rc.depth_to_meters(msg)
         except rc.ImageError as exc:
             self._problem("depth_" + exc.kind, "aligned depth ignored: %s" % exc)
             return
@@ -194,7 +197,7 @@ class YoloDetectorNode:
             self._problem("depth_age", "the nearest aligned depth is %.3f s from the colour image (> depth_max_age "
                           "%.3f s): not used" % (age, self.depth_max_age))
             return None
-        return scale_depth_to_image(d, width, height)
+        return scale_depth_to_image(self._rectified(d, "depth"), width, height)
 
     def _T_camera_map(self, frame, stamp):
         with self.lock:
