@@ -61,3 +61,9 @@ height:                     # orchard_yolo.height.HeightConfig (sec. 8.1: height
   depth_map_agreement: 0.5  # (float, m, >= 0) a stem depth farther than this from the matched mapped stem's is not
                             #   the tree's (a row behind seen through a gap: the near row's crowns): depth height
                             #   NaN; 0: no check
+  above_gap: 0.1            # (float, fraction of the box height, >= 0) gap between the box top and the band above it
+  above_band: 0.15          # (float, fraction of the box height, >= 0) band above the box whose depth tells whether the
+                            #   tree goes on there (a trunk seen close, boxed below the image top): then no height,
+                            #   as for a box cut by the border (sec. 8.1 measured trees seen whole); 0: no check
+  above_agreement: 0.3      # (float, m, > 0) band depth this close to the stem's is the same tree
+  above_fraction: 0.3       # (float, (0, 1]) share of the band's valid depth pixels at the stem's depth: it goes on

@@ -19,7 +19,10 @@ The crown width follows from the box width and fx the same way (NaN for a box cu
 right border).
 
 A box that touches the top or bottom image border does not hold the whole tree: its heights are
-NaN when ``require_full_box`` (the paper measured trees seen whole).
+NaN when ``require_full_box`` (the paper measured trees seen whole). Nor does a box whose tree goes
+on above it (``continues_above``): a trunk seen close, boxed below the image's top edge, with the
+rest of the stem in the depth image above the box at the stem's own depth; a whole tree has sky or a
+farther row there.
 """
 import math
 from dataclasses import asdict, dataclass
@@ -52,6 +55,10 @@ class HeightConfig:
     map_match_required: bool = True    # with a map, NaN heights for a box no mapped stem projects into
     depth_map_agreement: float = 0.5   # m: stem depth vs the matched mapped stem's depth; farther: not
     #                                  this tree's depth, NaN (0: no check)
+    above_gap: float = 0.10          # fraction of the box height between its top and the band above it
+    above_band: float = 0.15         # fraction of the box height: the band above the box (0: no check)
+    above_agreement: float = 0.3     # m: band depth this close to the stem's is the same tree
+    above_fraction: float = 0.3      # share of the band's valid pixels at the stem's depth: the tree goes on
 
     def validate(self):
         if not 0 <= self.stem_x_min < self.stem_x_max <= 1 or not 0 <= self.stem_y_min < self.stem_y_max <= 1:
@@ -66,6 +73,11 @@ class HeightConfig:
                 or not self.depth_map_agreement >= 0:
             raise HeightConfigError("border_px, map_match_margin, map_match_depth_band and depth_map_agreement "
                                     "must be >= 0")
+        if not (self.above_gap >= 0 and self.above_band >= 0 and self.above_agreement > 0
+                and 0 < self.above_fraction <= 1):
+            raise HeightConfigError("above_gap, above_band >= 0, above_agreement > 0 and above_fraction in (0, 1] "
+                                    "needed (got %r, %r, %r, %r)" % (self.above_gap, self.above_band,
+                                                                     self.above_agreement, self.above_fraction))
         return self
 
     @classmethod
@@ -89,7 +101,7 @@ class BoxHeight:
     distance_depth: float    # m (median stem depth)
     tree_id: int             # mapped tree the box was associated with, -1 if none
     position: tuple          # (x, y, z) of the box centre at distance_paper, camera optical frame (NaN unknown)
-    full_box: bool           # the box does not touch the top / bottom border
+    full_box: bool           # the box does not touch the top / bottom border, nor does its tree go on above it
     width_paper: float = NAN  # m, crown width = box pixel width x distance / fx (NaN when cut at the left / right)
     width_depth: float = NAN
 
@@ -125,6 +137,33 @@ def stem_depth(depth_m, box, cfg):
     if valid.size < cfg.min_depth_pixels:
         return NAN
     return float(np.median(valid))
+
+
+def continues_above(depth_m, box, distance, cfg):
+    """True when the depth above the box (a band of its stem columns, above_gap x the box height
+    above its top) is mostly at the stem's distance: the tree goes on above the box, which holds
+    only its lower part. A box whose top is nearer the image's top than the gap is checked on
+    every row above it (a trunk seen close fills the image's height, boxed a few rows short of
+    its top). False without depth, distance or enough valid pixels to tell."""
+    if depth_m is None or cfg.above_band <= 0 or not math.isfinite(distance):
+        return False
+    h, w = depth_m.shape[:2]
+    top = float(box[1])
+    bh = float(box[3] - box[1])
+    yb = int(math.floor(top - cfg.above_gap * bh))
+    ya = int(math.floor(top - (cfg.above_gap + cfg.above_band) * bh))
+    if yb <= 0:                       # the gap reaches past the image's top: the rows above the box
+        ya, yb = 0, int(math.floor(top))
+    ya, yb = max(0, ya), min(h, yb)
+    if yb <= ya:
+        return False
+    xa, _, xb, _ = stem_region(box, cfg, w, h)
+    patch = depth_m[ya:yb, xa:xb]
+    valid = patch[np.isfinite(patch) & (patch > cfg.depth_min) & (patch < cfg.depth_max)]
+    if valid.size < cfg.min_depth_pixels:
+        return False
+    same = np.count_nonzero(np.abs(valid - distance) <= cfg.above_agreement)
+    return same >= cfg.min_depth_pixels and same >= cfg.above_fraction * valid.size
 
 
 def scale_depth_to_image(depth_m, width, height):
@@ -195,6 +234,8 @@ def box_heights(box, intr, cfg, depth_m=None, T_camera_map=None, tree_ids=None, 
     box_h = float(box[3] - box[1])
     if intr is None:
         return BoxHeight(NAN, d_paper, source, NAN, d_depth, tid, (NAN, NAN, NAN), full)
+    if full and cfg.require_full_box:
+        full = not continues_above(depth_m, box, d_depth if math.isfinite(d_depth) else d_paper, cfg)
     hp = pinhole_height(box_h, d_paper, intr.fy) if full and not unmatched else NAN
     hd = pinhole_height(box_h, d_depth, intr.fy) if full and not unmatched else NAN
     if math.isfinite(d_paper):

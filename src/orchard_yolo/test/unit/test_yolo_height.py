@@ -63,6 +63,7 @@ def test_box_heights_map_then_depth_fallback():
     ids, trees = np.array([7]), np.array([[3.0, 0.0, 0.0]])
     box = (250, 40, 390, 440)                        # 400 px tall, inside the image
     depth = np.full((480, 640), 2.9, np.float32)
+    depth[:40] = np.nan                              # sky above the tree
     b = box_heights(box, INTR, cfg, depth, T_CAM_MAP, ids, trees)
     assert b.distance_source == "map" and b.tree_id == 7
     assert b.height_paper == pytest.approx(400 * 3.0 / 500)         # 2.4 m
@@ -87,6 +88,7 @@ def test_with_a_map_a_box_no_mapped_stem_projects_into_has_no_height():
     ids, trees = np.array([7]), np.array([[3.0, 0.0, 0.0]])     # projects to the image centre
     side_box = (560, 170, 638, 460)
     depth = np.full((480, 640), 2.6, np.float32)
+    depth[:170] = np.nan                                     # sky above the crown
     b = box_heights(side_box, INTR, cfg, depth, T_CAM_MAP, ids, trees)
     assert b.tree_id == -1 and b.distance_source == "depth"
     assert math.isnan(b.height_paper) and math.isnan(b.height_depth) and math.isnan(b.width_paper)
@@ -104,12 +106,49 @@ def test_a_stem_depth_that_is_not_the_mapped_trees_gives_no_depth_height():
     ids, trees = np.array([10]), np.array([[6.7, 0.0, 0.0]])
     box = (250, 140, 390, 340)
     near_row = np.full((480, 640), 2.3, np.float32)
+    near_row[:140] = np.nan                                  # sky above the crowns
     b = box_heights(box, INTR, cfg, near_row, T_CAM_MAP, ids, trees)
     assert b.tree_id == 10 and b.height_paper == pytest.approx(200 * 6.7 / 500)
     assert math.isnan(b.distance_depth) and math.isnan(b.height_depth) and math.isnan(b.width_depth)
     b = box_heights(box, INTR, HeightConfig(depth_map_agreement=0.0), near_row, T_CAM_MAP, ids, trees)
     assert b.height_depth == pytest.approx(200 * 2.3 / 500)     # the check off: the old answer
-    b = box_heights(box, INTR, cfg, np.full((480, 640), 6.5, np.float32), T_CAM_MAP, ids, trees)
+    own = np.full((480, 640), 6.5, np.float32)
+    own[:140] = np.nan
+    b = box_heights(box, INTR, cfg, own, T_CAM_MAP, ids, trees)
     assert b.height_depth == pytest.approx(200 * 6.5 / 500)     # within 0.5 m: the tree's own depth
     with pytest.raises(HeightConfigError, match="depth_map_agreement"):
         HeightConfig(depth_map_agreement=-1.0).validate()
+
+
+def test_a_trunk_boxed_below_the_image_top_with_the_stem_going_on_above_has_no_height():
+    """A trunk seen close: the box ends below the image's top, the stem goes on above it at the
+    same depth. The box holds part of the tree, not the tree; a whole tree has sky above it."""
+    cfg = HeightConfig()
+    box = (300, 200, 340, 470)                      # a 40 px trunk box, top at row 200
+    depth = np.full((480, 640), np.nan, np.float32)  # sky: no depth
+    depth[:, 300:340] = 1.2                         # the stem, from the image top down
+    trunk = box_heights(box, INTR, cfg, depth)
+    assert not trunk.full_box
+    assert math.isnan(trunk.height_paper) and math.isnan(trunk.height_depth)
+    assert trunk.distance_depth == pytest.approx(1.2)     # the distance is still given
+    depth[:190, :] = np.nan                         # the same stem ending at the box's top
+    whole = box_heights(box, INTR, cfg, depth)
+    assert whole.full_box and whole.height_depth == pytest.approx(270 * 1.2 / 500)
+    depth[:190, :] = 6.0                            # a farther row above the box: still the whole tree
+    assert box_heights(box, INTR, cfg, depth).full_box
+    depth[:190, :] = np.nan
+    depth[150:190, 318:322] = 1.25                  # a twig above the crown: 4 of the band's 8 columns
+    assert box_heights(box, INTR, cfg, depth).full_box is False   # half the band's columns: it goes on
+    depth[150:190, 318:322] = np.nan
+    depth[150:151, 316:324] = 1.25                  # 8 pixels only: not enough to tell
+    assert box_heights(box, INTR, cfg, depth).full_box
+    near_top = (300, 12, 340, 470)                  # boxed 12 rows short of the image top, the stem above
+    depth[:, 300:340] = 1.2
+    assert not box_heights(near_top, INTR, cfg, depth).full_box
+    depth[:12, :] = np.nan                          # sky in those rows: the tree ends there
+    assert box_heights(near_top, INTR, cfg, depth).full_box
+    off = HeightConfig(above_band=0.0)              # the check off
+    depth[:, 300:340] = 1.2
+    assert box_heights(box, INTR, off, depth).full_box
+    with pytest.raises(HeightConfigError, match="above_fraction"):
+        HeightConfig(above_fraction=0.0).validate()
