@@ -75,7 +75,7 @@ def perception():
         trees.append({"id": est_id, "row": t["row"], "x": t["x"] + dx, "y": t["y"] + dy,
                       "truth": {k: t[k] for k in ("id", "x", "y", "height", "trunk_diameter", "crown_width")},
                       "height": height,
-                      "trunk_diameter": {"pcp": _estimate(t["trunk_diameter"] + 0.01, 0.005)},
+                      "trunk_diameter": {"pcp": dict(_estimate(t["trunk_diameter"] + 0.01, 0.005), stem_views=1)},
                       "crown_width": {"pcp": _estimate(t["crown_width"] - 0.1, 0.1)}})
     iou = {"iou_0.25": {"tp": 90, "fp": 10, "fn": 10, "precision": 0.9, "recall": 0.9, "ap": 0.88},
            "iou_0.50": {"tp": 80, "fp": 20, "fn": 20, "precision": 0.8, "recall": 0.8, "ap": 0.75},

@@ -178,3 +178,20 @@ def test_published_estimate_prefers_fused_then_pcp_and_nan_when_unmeasured():
     assert (e["id"], e["row"], e["n_views"]) == (0, 2, 3)
     assert (e["height"], e["height_sigma"], e["trunk_diameter"]) == (2.1, 0.05, 0.07)
     assert math.isnan(e["crown_width"])
+
+
+def test_a_tree_counts_the_pcp_views_that_measured_its_stem_alone():
+    """A close trunk view gives a trunk diameter without a height; the tree's entry says how many of
+    its trunk views were such."""
+    s = new_session()
+    run(s, crown_clump=False)
+    T = T_map_camera(1.5)
+    stem = pcp_frame(20.0, T, TREES[:1])
+    for d in stem.detections:
+        d.height = float("nan")
+    s.add_pcp(stem)
+    trees = s.trees()
+    first = min(trees, key=lambda t: math.hypot(t["x"] - TREES[0].x, t["y"] - TREES[0].y))
+    assert first["trunk_diameter"]["pcp"]["n"] == 7 and first["trunk_diameter"]["pcp"]["stem_views"] == 1
+    assert first["height"]["pcp"]["n"] == 6
+    assert all(t["trunk_diameter"]["pcp"]["stem_views"] == 0 for t in trees if t is not first)

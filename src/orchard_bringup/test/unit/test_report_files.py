@@ -98,6 +98,7 @@ def test_csv_parses_back(folder):
     assert first["height_pcp_n"] == "3"
     assert float(first["height_pcp_error_cm"]) == pytest.approx(10.0)
     assert float(first["trunk_diameter_pcp"]) == pytest.approx(0.11)
+    assert first["trunk_diameter_pcp_stem_views"] == "1"          # of its views, one saw the stem alone
     assert float(first["crown_width_pcp"]) == pytest.approx(1.1)
     assert first["height_yolov3"] == ""  # did not run: empty, not 0
     assert rows[2]["height_yolov3-tiny"] == "" and rows[2]["height_yolov3-tiny_n"] == ""

@@ -390,10 +390,19 @@ class FusionSession:
                         fuse_in[name] = per[name]
                 if fuse_in:
                     stats[FUSED] = fuse(fuse_in, floors, k_mad, cut)
+                if q == "trunk_diameter" and PCP in stats:
+                    stats[PCP]["stem_views"] = stem_views(members)
                 entry[q] = stats
             entry["n_views"] = len(members)
             out.append(entry)
         return out
+
+
+def stem_views(members):
+    """How many of a tree's PCP views measured its trunk from the stem alone (no height: the tree
+    was not whole in that view, a close trunk view or a tree cut by the image)."""
+    return sum(1 for m in members if m["method"] == PCP and finite(m["values"].get("trunk_diameter"))
+               and not finite(m["values"].get("height")))
 
 
 def published_estimate(tree):

@@ -219,6 +219,8 @@ def build_trees(perception, mission, trees_csv=None):
                 true_value = _num(truth.get(quantity)) if truth else None
                 e["error_cm"] = (100.0 * (e["mean"] - true_value)
                                  if e["mean"] is not None and true_value is not None and e["n"] else None)
+                if isinstance(est.get("stem_views"), int):    # PCP's trunk views of the stem alone
+                    e["stem_views"] = est["stem_views"]
                 per_method[method] = e
             entry[quantity] = per_method
         out.append(entry)

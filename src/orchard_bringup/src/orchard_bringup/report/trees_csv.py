@@ -18,7 +18,12 @@ def method_columns(trees):
     for q in QUANTITIES:
         for m in methods:
             cols += [(q, m, "mean"), (q, m, "n"), (q, m, "std"), (q, m, "error_cm")]
+    cols.append(STEM_VIEWS)
     return cols
+
+
+# how many of PCP's trunk diameter views saw the stem alone (the tree not whole there)
+STEM_VIEWS = ("trunk_diameter", "pcp", "stem_views")
 
 
 def _fmt(v):
