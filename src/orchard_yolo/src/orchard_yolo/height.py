@@ -142,9 +142,10 @@ def stem_depth(depth_m, box, cfg):
 def continues_above(depth_m, box, distance, cfg):
     """True when the depth above the box (a band of its stem columns, above_gap x the box height
     above its top) is mostly at the stem's distance: the tree goes on above the box, which holds
-    only its lower part. A box whose top is nearer the image's top than the gap is checked on
-    every row above it (a trunk seen close fills the image's height, boxed a few rows short of
-    its top). False without depth, distance or enough valid pixels to tell."""
+    only its lower part. A box whose top is nearer the image's top than the gap is checked on the
+    upper half of the rows above it (a trunk seen close fills the image's height, boxed a few rows
+    short of its top; a whole tree boxed a few rows into its crown has sky there). False without
+    depth, distance or enough valid pixels to tell."""
     if depth_m is None or cfg.above_band <= 0 or not math.isfinite(distance):
         return False
     h, w = depth_m.shape[:2]
@@ -152,8 +153,8 @@ def continues_above(depth_m, box, distance, cfg):
     bh = float(box[3] - box[1])
     yb = int(math.floor(top - cfg.above_gap * bh))
     ya = int(math.floor(top - (cfg.above_gap + cfg.above_band) * bh))
-    if yb <= 0:                       # the gap reaches past the image's top: the rows above the box
-        ya, yb = 0, int(math.floor(top))
+    if yb <= 0:                       # the gap reaches past the image's top: the rows next to it
+        ya, yb = 0, int(math.floor(0.5 * top))
     ya, yb = max(0, ya), min(h, yb)
     if yb <= ya:
         return False

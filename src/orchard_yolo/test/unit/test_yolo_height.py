@@ -145,8 +145,8 @@ def test_a_trunk_boxed_below_the_image_top_with_the_stem_going_on_above_has_no_h
     near_top = (300, 12, 340, 470)                  # boxed 12 rows short of the image top, the stem above
     depth[:, 300:340] = 1.2
     assert not box_heights(near_top, INTR, cfg, depth).full_box
-    depth[:12, :] = np.nan                          # sky in those rows: the tree ends there
-    assert box_heights(near_top, INTR, cfg, depth).full_box
+    depth[:8, :] = np.nan                           # sky at the border, the crown's top rows above the box:
+    assert box_heights(near_top, INTR, cfg, depth).full_box  # a whole tree boxed 4 rows short of its top
     off = HeightConfig(above_band=0.0)              # the check off
     depth[:, 300:340] = 1.2
     assert box_heights(box, INTR, off, depth).full_box
