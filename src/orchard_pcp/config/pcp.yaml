@@ -79,7 +79,8 @@ measure:
   trunk_bands: 7              # (int, -, [1, 50]) slices half a trunk_band apart from trunk_height up the stem; the lowest that agrees
                               #   with their median is measured (ground vegetation widens the low ones, scaffolds the high ones)
   trunk_agreement: 0.10       # (double, -, (0, 1]) relative: a slice this close to the slices' median diameter is the stem
-  crown: true                 # (bool) estimate the crown width (twice the widest reach from the stem, across the view) - beyond the paper
+  crown: true                 # (bool) estimate the crown width (twice the widest reach from the stem) - beyond the paper
+  crown_reach: horizontal     # (across | horizontal) that reach across the view (one side's silhouette) or in any horizontal direction (the near side's depth too, as orchard_sim's truth) - beyond the paper
   stem_depth: 0.30            # (double, m, (0, 2]) the bottom of the cluster that locates the stem
   trunk_views: true           # (bool) also measure the stem of a cluster not seen whole (a close view of a trunk, the crown cut off), where its base reaches the ground, it rises a band above its bands (no clump of grass) and its bands are in view: a diameter without a height - beyond the paper
   trunk_view_min_points: 60   # (int, -, [1, 1e9]) points a cluster needs to be measured as a stem alone

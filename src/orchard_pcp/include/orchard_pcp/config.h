@@ -42,6 +42,10 @@ enum class HeightAxis { kCameraY, kGravity };
 // kPlane: top above the RANSAC ground plane at the stem; kLocal: top above the median of the
 // ground points within ground_radius of the stem (falls back to the plane).
 enum class HeightReference { kOffset, kPlane, kLocal };
+// Crown width (beyond the paper): twice the widest reach from the stem axis, across the view (the
+// silhouette one side shows) or horizontally in any direction (the visible near side's depth too,
+// as orchard_sim's truth measures it).
+enum class CrownReach { kAcross, kHorizontal };
 
 struct VoxelConfig {
   bool enabled = true;
@@ -122,6 +126,7 @@ struct MeasureConfig {
   int trunk_bands = 7;             // bands half a trunk_band apart, from trunk_height up the stem
   double trunk_agreement = 0.10;   // relative: a band this close to the bands' median is the stem
   bool crown = true;
+  CrownReach crown_reach = CrownReach::kHorizontal;
   double stem_depth = 0.30;        // m of the cluster's bottom that locate the stem
   // Beyond the paper: the stem of a cluster not seen whole (partial, too short or wide, too few
   // points for a tree) is measured too where its base reaches the ground and its bands are in

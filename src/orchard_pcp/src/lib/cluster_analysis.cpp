@@ -139,13 +139,6 @@ std::pair<std::size_t, std::size_t> nearestGroup(const std::vector<float>& s, fl
   return {best_a, best_b};
 }
 
-// Width of nearestGroup; NaN when it has fewer than min_points.
-double nearestGroupWidth(const std::vector<float>& s, float stem_a, double gap, int min_points) {
-  const auto g = nearestGroup(s, stem_a, gap);
-  if (static_cast<int>(g.second - g.first) >= min_points) return s[g.second - 1] - s[g.first];
-  return kNaN;
-}
-
 // A point's position in the slice: across the view (a) and along the horizontal view (b).
 struct SlicePoint {
   float a, b;
@@ -369,6 +362,24 @@ bool stemInView(const Config& cfg, const Roi& roi, const Cloud& objects, const T
   return in_bands >= cfg.measure.trunk_min_points;
 }
 
+// The widest horizontal distance of a cluster point from the stem axis. stem_h, the mean of the
+// stem's visible front, lies pi/4 of the trunk's radius before its axis (the mean depth of a
+// cylinder's visible half): the axis is moved back by that where the diameter is known.
+double horizontalReach(const Cloud& objects, const std::vector<int>& indices, const Eigen::Vector3f& u,
+                       const Eigen::Vector3f& stem_h, double trunk_diameter) {
+  Eigen::Vector3f axis = stem_h;
+  Eigen::Vector3f away = stem_h - u * stem_h.dot(u);   // horizontally from the camera to the stem
+  if (std::isfinite(trunk_diameter) && away.norm() > 0.0f)
+    axis += away.normalized() * static_cast<float>(0.25 * M_PI * 0.5 * trunk_diameter);
+  float reach = 0.0f;
+  for (int i : indices) {
+    Eigen::Vector3f d = objects[i].getVector3fMap() - axis;
+    d -= u * d.dot(u);
+    reach = std::max(reach, d.norm());
+  }
+  return reach;
+}
+
 }  // namespace
 
 void analyseCluster(const Config& cfg, const Roi& roi, const Cloud& objects, const Result& res, TreeCluster& tc) {
@@ -404,8 +415,10 @@ void analyseCluster(const Config& cfg, const Roi& roi, const Cloud& objects, con
     tc.trunk_view = !whole && std::isfinite(tc.trunk_diameter);
   }
   if (!whole && tc.status == ClusterStatus::kTooFewPoints) return;
-  // Crown width: twice the widest reach across the view from the stem axis.
-  if (cfg.measure.crown) tc.crown_width = 2.0 * std::max(span.a_hi - stem_a, stem_a - span.a_lo);
+  if (cfg.measure.crown)
+    tc.crown_width = 2.0 * (cfg.measure.crown_reach == CrownReach::kHorizontal
+                                ? horizontalReach(objects, tc.indices, u, stem_h, tc.trunk_diameter)
+                                : std::max(span.a_hi - stem_a, stem_a - span.a_lo));
 }
 
 }  // namespace orchard_pcp

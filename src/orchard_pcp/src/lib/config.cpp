@@ -261,6 +261,11 @@ const std::vector<Entry>& table() {
     t.push_back(doubleEntry("measure/trunk_agreement", REF(double, measure.trunk_agreement), leftOpen(0.0, 1.0),
                             "relative: a slice this close to the slices' median diameter is the stem"));
     t.push_back(boolEntry("measure/crown", REF(bool, measure.crown), "estimate the crown width"));
+    t.push_back(choiceEntry<CrownReach>(
+        "measure/crown_reach", REF(CrownReach, measure.crown_reach),
+        {{"across", CrownReach::kAcross}, {"horizontal", CrownReach::kHorizontal}},
+        "crown width = twice the widest reach from the stem: across = across the view (one side's silhouette); "
+        "horizontal = in any horizontal direction (the near side's depth too)"));
     t.push_back(doubleEntry("measure/stem_depth", REF(double, measure.stem_depth), leftOpen(0.0, 2.0),
                             "m, the bottom of the cluster that locates the stem"));
     t.push_back(boolEntry("measure/trunk_views", REF(bool, measure.trunk_views),

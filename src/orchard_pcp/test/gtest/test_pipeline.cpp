@@ -33,6 +33,26 @@ std::vector<const TreeCluster*> accepted(const Result& r) {
 
 }  // namespace
 
+// A branch reaching 0.6 m from the stem toward the camera: the truth's crown width (twice the
+// widest horizontal reach) is 1.2 m; across the view a side shows only the trunk's 0.24 m.
+TEST(Pipeline, CrownWidthCountsTheReachTowardTheCamera) {
+  test::Scene s = twoTrees();
+  for (float t = 0.12f; t <= 0.6f; t += 0.015f)   // a 9 cm thick limb 1.2 m up, toward the camera
+    for (float w = -0.045f; w <= 0.045f; w += 0.015f)
+      for (float v = -0.045f; v <= 0.045f; v += 0.015f) s.add(0.45f + w, kCam - 1.2f + v, 2.5f - t);
+  s.finish();
+  Config horizontal;
+  Config across;
+  across.measure.crown_reach = CrownReach::kAcross;
+  const Result ra = Pipeline{across}.process(s.cloud), rh = Pipeline{horizontal}.process(s.cloud);
+  const auto a = accepted(ra), h = accepted(rh);
+  ASSERT_EQ(a.size(), 2u);
+  ASSERT_EQ(h.size(), 2u);
+  EXPECT_LT(a[1]->crown_width, 0.35) << "across the view: the trunk's width";
+  EXPECT_NEAR(h[1]->crown_width, 1.2, 0.08) << "horizontal (the default): the branch's reach";
+  EXPECT_LT(h[0]->crown_width, 0.35) << "the other tree has no branch";
+}
+
 TEST(Pipeline, PlaneAndTwoCylinders) {
   const test::Scene s = twoTrees();
   const Pipeline p{Config()};
@@ -50,7 +70,8 @@ TEST(Pipeline, PlaneAndTwoCylinders) {
   EXPECT_NEAR(trees[1]->stem.z(), 2.45, 0.08);
   EXPECT_NEAR(trees[1]->stem.y(), kCam, 0.02);  // stem at ground level
   EXPECT_NEAR(trees[1]->trunk_diameter, 0.24, 0.04);
-  EXPECT_NEAR(trees[1]->crown_width, 0.24, 0.05);
+  // A bare trunk's "crown": its width, within the stem axis' error (a few cm, from the visible front).
+  EXPECT_NEAR(trees[1]->crown_width, 0.24, 0.08);
   EXPECT_NEAR(trees[1]->distance, 2.45, 0.1);
   // No ground point left in the trees.
   for (int i : trees[0]->indices) EXPECT_LT((*r.objects)[i].y, kCam - 0.03);
