@@ -206,15 +206,9 @@ def match_mapped_tree(box, intr, T_camera_map, tree_ids, tree_positions, margin,
     return int(tree_ids[k]), float(z[k])
 
 
-def box_heights(box, intr, cfg, depth_m=None, T_camera_map=None, tree_ids=None, tree_positions=None):
-    """BoxHeight of one detection box (x1, y1, x2, y2 in colour image pixels).
-
-    intr None (no camera_info yet): every height and position NaN. depth_m: aligned depth in m
-    at the colour resolution (NaN / 0 invalid) or None."""
-    full = full_w = True
-    if intr is not None and cfg.require_full_box:
-        full = box[1] > cfg.border_px and box[3] < intr.height - cfg.border_px
-        full_w = box[0] > cfg.border_px and box[2] < intr.width - cfg.border_px
+def _distances(box, intr, cfg, depth_m, T_camera_map, tree_ids, tree_positions):
+    """(tree id, stem depth, (paper distance, its source)) of a box: the mapped stem's depth when one
+    matched, else the stem strip's; the strip's is NaN when it disagrees with the mapped stem's."""
     d_depth = stem_depth(depth_m, box, cfg)
     tid, d_map = -1, NAN
     if intr is not None:
@@ -224,27 +218,43 @@ def box_heights(box, intr, cfg, depth_m=None, T_camera_map=None, tree_ids=None, 
             and abs(d_depth - d_map) > cfg.depth_map_agreement:
         d_depth = NAN          # the strip sees what stands in front of (or behind) the mapped stem
     if math.isfinite(d_map):
-        d_paper, source = d_map, "map"
-    elif math.isfinite(d_depth):
-        d_paper, source = d_depth, "depth"
-    else:
-        d_paper, source = NAN, "none"
+        return tid, d_depth, (d_map, "map")
+    if math.isfinite(d_depth):
+        return tid, d_depth, (d_depth, "depth")
+    return tid, d_depth, (NAN, "none")
+
+
+def _whole(box, intr, cfg, depth_m, distance):
+    """(whole in height, whole in width): the box touches no border (and, in height, its tree does
+    not go on above it)."""
+    if intr is None or not cfg.require_full_box:
+        return True, True
+    full = box[1] > cfg.border_px and box[3] < intr.height - cfg.border_px \
+        and not continues_above(depth_m, box, distance, cfg)
+    return full, box[0] > cfg.border_px and box[2] < intr.width - cfg.border_px
+
+
+def box_heights(box, intr, cfg, depth_m=None, T_camera_map=None, tree_ids=None, tree_positions=None):
+    """BoxHeight of one detection box (x1, y1, x2, y2 in colour image pixels).
+
+    intr None (no camera_info yet): every height and position NaN. depth_m: aligned depth in m
+    at the colour resolution (NaN / 0 invalid) or None."""
+    tid, d_depth, (d_paper, source) = _distances(box, intr, cfg, depth_m, T_camera_map, tree_ids, tree_positions)
+    if intr is None:
+        return BoxHeight(NAN, d_paper, source, NAN, d_depth, tid, (NAN, NAN, NAN), True)
+    full, full_w = _whole(box, intr, cfg, depth_m, d_depth if math.isfinite(d_depth) else d_paper)
     # a mapped orchard, yet no stem in this box: not a whole tree
     unmatched = cfg.map_match_required and tid < 0 and T_camera_map is not None and tree_positions is not None \
         and len(tree_positions) > 0
-    box_h = float(box[3] - box[1])
-    if intr is None:
-        return BoxHeight(NAN, d_paper, source, NAN, d_depth, tid, (NAN, NAN, NAN), full)
-    if full and cfg.require_full_box:
-        full = not continues_above(depth_m, box, d_depth if math.isfinite(d_depth) else d_paper, cfg)
-    hp = pinhole_height(box_h, d_paper, intr.fy) if full and not unmatched else NAN
-    hd = pinhole_height(box_h, d_depth, intr.fy) if full and not unmatched else NAN
+    box_h, box_w = float(box[3] - box[1]), float(box[2] - box[0])
+    tall, wide = full and not unmatched, full_w and not unmatched
+    hp = pinhole_height(box_h, d_paper, intr.fy) if tall else NAN
+    hd = pinhole_height(box_h, d_depth, intr.fy) if tall else NAN
     if math.isfinite(d_paper):
         uc, vc = 0.5 * (box[0] + box[2]), 0.5 * (box[1] + box[3])
         pos = ((uc - intr.cx) * d_paper / intr.fx, (vc - intr.cy) * d_paper / intr.fy, d_paper)
     else:
         pos = (NAN, NAN, NAN)
-    box_w = float(box[2] - box[0])
-    wp = pinhole_height(box_w, d_paper, intr.fx) if full_w and not unmatched else NAN
-    wd = pinhole_height(box_w, d_depth, intr.fx) if full_w and not unmatched else NAN
+    wp = pinhole_height(box_w, d_paper, intr.fx) if wide else NAN
+    wd = pinhole_height(box_w, d_depth, intr.fx) if wide else NAN
     return BoxHeight(hp, d_paper, source, hd, d_depth, tid, tuple(float(v) for v in pos), full, wp, wd)
