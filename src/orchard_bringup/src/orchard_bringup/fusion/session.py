@@ -20,6 +20,7 @@ from .association import leader_cluster, nearest_tree
 from .fused_detector import fused_detection, gate_by_projection, gate_by_tree
 from orchard_plumbing.transforms import invert, to_frame as to_map
 from .records import DetectionFrame, finite
+from .sides import row_directions, side_of, widest_side
 from .tree_fusion import QUANTITIES, cut_floors, fuse, method_stats
 
 PCP = "pcp"
@@ -177,9 +178,11 @@ class FusionSession:
         alt = d.height_alt
         if method != PCP and self.cfg.fusion_yolo_height == "depth":
             height, alt = alt, height
+        camera = None if frame.T_map_frame is None else (float(frame.T_map_frame[0, 3]),
+                                                         float(frame.T_map_frame[1, 3]))
         self.views.append(dict(method=method, stamp=frame.stamp, xy=(float(p[0]), float(p[1])),
                                values=dict(height=height, trunk_diameter=d.trunk_diameter, crown_width=d.width),
-                               alt=alt, confirmed=False, hint=d.tree_id))
+                               alt=alt, confirmed=False, hint=d.tree_id, camera=camera))
         self._tree_cache = None
         return len(self.views) - 1
 
@@ -356,6 +359,7 @@ class FusionSession:
         floors = self.floors()
         k_mad = self.cfg.fusion_outlier_mad_k
         alt_name = "depth" if self.cfg.fusion_yolo_height == "paper" else "paper"
+        row_dirs = row_directions(self.map_trees)
         out = []
         for k, tid in enumerate(ids):
             members = [self.views[i] for i in np.flatnonzero(owner == k)]
@@ -368,9 +372,13 @@ class FusionSession:
                 id=t.id, x=t.x, y=t.y, height=t.height, trunk_diameter=t.trunk_diameter, crown_width=t.crown_width)
             if t is not None and entry["row"] < 0:
                 entry["row"] = t.row
+            crown_from, crown_sides = widest_side_views(members, (entry["x"], entry["y"]),
+                                                        row_dirs.get(entry["row"]))
             for q in QUANTITIES:
                 per = {}
                 for m in members:
+                    if q == "crown_width" and m["method"] == PCP and id(m) not in crown_from:
+                        continue
                     v = m["values"].get(q)
                     if finite(v):
                         per.setdefault(m["method"], []).append(float(v))
@@ -382,7 +390,8 @@ class FusionSession:
                 # Fused: PCP views the fused detector confirmed + every YOLO view (module docstring).
                 fuse_in = {}
                 conf = [float(m["values"][q]) for m in members
-                        if m["method"] == PCP and m["confirmed"] and finite(m["values"].get(q))]
+                        if m["method"] == PCP and m["confirmed"] and finite(m["values"].get(q))
+                        and (q != "crown_width" or id(m) in crown_from)]
                 if conf:
                     fuse_in[PCP] = conf
                 for name in self.yolo_methods:
@@ -392,10 +401,21 @@ class FusionSession:
                     stats[FUSED] = fuse(fuse_in, floors, k_mad, cut)
                 if q == "trunk_diameter" and PCP in stats:
                     stats[PCP]["stem_views"] = stem_views(members)
+                if q == "crown_width" and PCP in stats:
+                    stats[PCP]["sides"] = crown_sides       # 2: the widest of both sides' views
                 entry[q] = stats
             entry["n_views"] = len(members)
             out.append(entry)
         return out
+
+
+def widest_side_views(members, tree_xy, row_direction):
+    """(ids of the PCP views whose crown width counts, sides of the row they were seen from): the
+    views of the side that reads widest when the tree was seen from both (fusion.sides)."""
+    views = [m for m in members if m["method"] == PCP and finite(m["values"].get("crown_width"))]
+    sides = [side_of(tree_xy, row_direction, m.get("camera")) for m in views]
+    kept = {id(views[i]) for i in widest_side([m["values"]["crown_width"] for m in views], sides)}
+    return kept, len({v for v in sides if v})
 
 
 def stem_views(members):

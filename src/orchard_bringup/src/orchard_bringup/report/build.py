@@ -219,8 +219,9 @@ def build_trees(perception, mission, trees_csv=None):
                 true_value = _num(truth.get(quantity)) if truth else None
                 e["error_cm"] = (100.0 * (e["mean"] - true_value)
                                  if e["mean"] is not None and true_value is not None and e["n"] else None)
-                if isinstance(est.get("stem_views"), int):    # PCP's trunk views of the stem alone
-                    e["stem_views"] = est["stem_views"]
+                for extra in ("stem_views", "sides"):      # PCP: trunk views of the stem alone, crown's sides
+                    if isinstance(est.get(extra), int):
+                        e[extra] = est[extra]
                 per_method[method] = e
             entry[quantity] = per_method
         out.append(entry)
