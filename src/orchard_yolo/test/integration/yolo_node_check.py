@@ -82,7 +82,11 @@ class YoloNodeTest(unittest.TestCase):
             ci.K = [FX, 0, CX, 0, FY, CY, 0, 0, 1]
             self.pub_info.publish(ci)
         if depth:
-            d = np.full((416, 416), int(DEPTH_M * 1000), np.uint16)
+            # the labelled trees at DEPTH_M, no return (0) elsewhere: sky above them, so a box
+            # is seen ending where its tree does (height/above_*)
+            d = np.zeros((416, 416), np.uint16)
+            for x1, y1, x2, y2 in self.truth:
+                d[max(0, int(y1)):int(np.ceil(y2)), max(0, int(x1)):int(np.ceil(x2))] = int(DEPTH_M * 1000)
             m = Image(height=416, width=416, encoding="16UC1", step=832, data=d.tobytes())
             m.header.stamp, m.header.frame_id = stamp, FRAME
             self.pub_depth.publish(m)
